@@ -70,8 +70,14 @@ test: $(STAMP)
 bench: $(STAMP)
 	@set -e; shopt -s nullglob; for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b; done
 
+# torch comes from torch.lock; packages that require it resolve against the same CPU wheel
+# (find-links on this lab's wheel folder) and torch itself is left out of environment.lock.
+TORCH_FIND_LINKS ?= /opt/wheels
 lock: $(STAMP)
-	$(BIN)/uv pip compile --generate-hashes --python-version 3.11.7 requirements.in -o environment.lock
+	echo "torch==2.13.0+cpu" > .torch-constraint.txt
+	$(BIN)/uv pip compile --generate-hashes --python-version 3.11.7 \
+	  --find-links $(TORCH_FIND_LINKS) --constraint .torch-constraint.txt --no-emit-package torch \
+	  requirements.in -o environment.lock; rc=$$?; rm -f .torch-constraint.txt; exit $$rc
 
 clean-venv:
 	rm -rf $(VENV)
