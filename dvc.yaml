@@ -124,3 +124,21 @@ stages:
     metrics:
       - results/methods/metrics.json:
           cache: false
+
+  # >>> localization
+  # <<< localization
+
+  # >>> coordination
+  # <<< coordination
+
+  # >>> modes
+  # <<< modes
+
+  # >>> vision
+  # <<< vision
+
+  # >>> realtime
+  # <<< realtime
+
+  # >>> summary
+  # <<< summary

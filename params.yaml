@@ -139,3 +139,21 @@ data:
       reference_subjects: 2
       reference_walk_m: 25.0
       reference_run_m: 40.0
+
+# >>> localization
+# <<< localization
+
+# >>> coordination
+# <<< coordination
+
+# >>> modes
+# <<< modes
+
+# >>> vision
+# <<< vision
+
+# >>> realtime
+# <<< realtime
+
+# >>> summary
+# <<< summary

@@ -298,6 +298,30 @@ class SynthParams(_Section):
         return self
 
 
+# >>> localization: schemas of Chapter 3 (only its own block is edited by that chapter's work)
+# <<< localization
+
+
+# >>> coordination: schemas of Chapter 4 (only its own block is edited by that chapter's work)
+# <<< coordination
+
+
+# >>> modes: schemas of Chapter 5 (only its own block is edited by that chapter's work)
+# <<< modes
+
+
+# >>> vision: schemas of Chapter 6 (only its own block is edited by that chapter's work)
+# <<< vision
+
+
+# >>> realtime: schemas of Chapter 7 (only its own block is edited by that chapter's work)
+# <<< realtime
+
+
+# >>> summary: schemas of the summary stage (only its own block is edited by that chapter's work)
+# <<< summary
+
+
 #: Section name -> schema. Each stage's section is registered here, so that
 #: every parameter of the study is documented and validated in one module.
 SECTIONS: dict[str, type[_Section]] = {
@@ -305,6 +329,8 @@ SECTIONS: dict[str, type[_Section]] = {
     "ingest": IngestParams,
     "data": DataParams,
     "synth": SynthParams,
+    # >>> chapter sections (one line each)
+    # <<< chapter sections
 }
 
 
