@@ -37,7 +37,12 @@ FIGURES_DIR: Path = OUTPUT_ROOT / "figures"
 RESULTS_DIR: Path = OUTPUT_ROOT / "results"
 REPORTS_DIR: Path = OUTPUT_ROOT / "reports"
 NOTEBOOKS_DIR: Path = PROJECT_ROOT / "notebooks"
-MODELS_DIR: Path = OUTPUT_ROOT / "models"
+#: Trained models (DVC-tracked stage outputs), e.g. the Chapter 4 model the real-time controller loads.
+MODELS_DIR: Path = PROCESSED_DIR / "models"
+#: The default coordination model (Chapter 4 writes it, Chapter 7 reads it).
+COORDINATION_MODEL_FILE: Path = MODELS_DIR / "coordination_default.pt"
+#: Chapter 5's gait-cycle mode labels (Chapter 6 reads them).
+GAIT_CYCLE_LABELS_FILE: Path = PROCESSED_DIR / "gait_cycle_labels.parquet"
 
 SHARED_DATA_DIR: Path = Path(os.environ.get("STUDY_SHARED_DATA", PROJECT_ROOT.parent / "shared" / "data")).resolve()
 
