@@ -1,0 +1,268 @@
+"""Training the Coordinated Movement LSTM (section 4.2.6) and predicting with it.
+
+:func:`fit_coordination_model` is the training contract shared with Chapter 7:
+trials in, a :class:`~analysis.coordination.model.ModelArtifact` out (the weights of
+the best validation evaluation, the training-only scalers, the channels, the window).
+
+Procedure (the dissertation's): every training trial is min-max normalised with its
+own extremes (inputs and targets); the artefact keeps the *average* of those per-trial
+scalers. Rolling windows of ``window`` frames predict the targets at their last
+frame. Each epoch shuffles the windows; Gaussian noise (``noise_std``, normalised
+units) is added to every training batch; the loss is MSE, the optimiser Adam (L2 as
+``weight_decay``). Every ``eval_every`` epochs (and after the last) the model is
+evaluated on the validation trials - inputs normalised as ``eval_input_scaling``
+says, predictions de-normalised with the training target scaler, RMSE in degrees -
+and the best weights are kept.
+
+Examples
+--------
+>>> import numpy as np, pandas as pd
+>>> from analysis.io.constants import kinematics_columns
+>>> t = np.arange(600) / 60
+>>> def trial(phase):
+...     cols = kinematics_columns(["jLeftKnee", "jRightKnee", "jRightAnkle"])
+...     base = np.sin(2 * np.pi * t + phase)
+...     return pd.DataFrame(np.column_stack([base * k for k in range(1, 10)]), index=t, columns=cols)
+>>> art = fit_coordination_model([trial(0.0)], [trial(1.0)], input_channels=[("jLeftKnee", "Sagittal")],
+...                              window=5, hidden_size=8, num_layers=1, batch_size=256, epochs=2, eval_every=1)
+>>> art.window, art.config["n_inputs"], len(art.meta["history"])
+(5, 1, 2)
+>>> predict_trial(art, trial(2.0)).shape
+(596, 2)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+import torch
+from torch import nn
+from tqdm.auto import tqdm
+
+from .model import TARGET_CHANNELS, Channel, CoordinationLSTM, MinMaxScaler, ModelArtifact
+from .windows import WindowedTrials, trial_array
+
+EvalScaling = Literal["per_trial", "training"]
+
+
+def default_device(device: str | torch.device | None = None) -> torch.device:
+    """``device`` if given, else CUDA when available, else the CPU."""
+    if device is not None:
+        return torch.device(device)
+    return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+
+
+@contextlib.contextmanager
+def deterministic_torch(seed: int, num_threads: int | None = None) -> Iterator[None]:
+    """Seed torch, switch on deterministic algorithms (and set the thread count) for the block; restore after."""
+    prev_det = torch.are_deterministic_algorithms_enabled()
+    prev_threads = torch.get_num_threads()
+    torch.manual_seed(seed)
+    torch.use_deterministic_algorithms(True, warn_only=True)
+    if num_threads:
+        torch.set_num_threads(int(num_threads))
+    try:
+        yield
+    finally:
+        torch.use_deterministic_algorithms(prev_det)
+        torch.set_num_threads(prev_threads)
+
+
+def normalise_inputs(x: np.ndarray, training_scaler: MinMaxScaler, mode: EvalScaling) -> np.ndarray:
+    """Normalise an evaluation trial's inputs: its own extremes (``per_trial``) or the training average."""
+    if mode == "per_trial":
+        return MinMaxScaler.fit(x).transform(x)
+    if mode == "training":
+        return training_scaler.transform(x)
+    raise ValueError(f"eval_input_scaling must be 'per_trial' or 'training', got {mode!r}")
+
+
+def _trial_name(df: pd.DataFrame, i: int) -> str:
+    return str(df.attrs.get("name", f"trial {i}"))
+
+
+@torch.no_grad()
+def _predict_windows(net: nn.Module, data: WindowedTrials, batch_size: int) -> torch.Tensor:
+    net.eval()
+    outs = []
+    for lo in range(0, len(data), batch_size):
+        xb, _ = data.batch(torch.arange(lo, min(lo + batch_size, len(data)), device=data.starts.device))
+        outs.append(net(xb))
+    return torch.cat(outs) if outs else torch.zeros((0, data.y.shape[1]), device=data.x.device)
+
+
+def fit_coordination_model(
+    train_trials: Sequence[pd.DataFrame],
+    val_trials: Sequence[pd.DataFrame],
+    *,
+    input_channels: Sequence[Channel],
+    target_channels: Sequence[Channel] = TARGET_CHANNELS,
+    window: int = 10,
+    hidden_size: int = 64,
+    num_layers: int = 2,
+    learning_rate: float = 1e-3,
+    batch_size: int = 50_000,
+    epochs: int = 500,
+    eval_every: int = 5,
+    noise_std: float = 0.02,
+    weight_decay: float = 0.0,
+    seed: int = 0,
+    device: str | torch.device | None = None,
+    progress: bool = False,
+    data_source: str = "synthetic cohort",
+    meta: Mapping[str, Any] | None = None,
+    train_stride: int = 1,
+    eval_input_scaling: EvalScaling = "per_trial",
+    eval_batch_size: int = 65_536,
+    num_threads: int | None = None,
+) -> ModelArtifact:
+    """Train the coordination LSTM and return the best-validation model as an artefact.
+
+    Parameters
+    ----------
+    train_trials, val_trials
+        Kinematics DataFrames (index ``time_s``, columns (joint, plane), degrees, 60 Hz).
+        ``df.attrs["name"]`` (optional) names a trial in errors. No validation trials:
+        the weights after the last epoch are kept.
+    input_channels, target_channels
+        Ordered (joint, plane) channels of the inputs and of the outputs.
+    window
+        Sequence length L (frames).
+    hidden_size, num_layers
+        LSTM size.
+    learning_rate, weight_decay
+        Adam's learning rate and L2 penalty.
+    batch_size, epochs
+        Windows per batch; passes over the training windows.
+    eval_every
+        Validate every this many epochs (and after the last); keep the best.
+    noise_std
+        SD of the Gaussian noise added to every training batch's (normalised) inputs.
+    seed
+        Seeds initialisation, shuffling and noise.
+    device
+        Torch device (default: CUDA when available, else the CPU).
+    progress
+        Show a tqdm bar over epochs.
+    data_source, meta
+        Stored in the artefact (``meta`` gains the training parameters and history).
+    train_stride
+        Use every ``train_stride``-th training window (1: all; larger: faster, smaller profiles).
+    eval_input_scaling
+        How validation inputs are normalised: ``per_trial`` (each trial's own extremes,
+        as the dissertation normalised every trial) or ``training`` (the training average,
+        as a live controller must).
+    eval_batch_size
+        Windows per batch when validating.
+    num_threads
+        Torch CPU threads during training (None: unchanged).
+
+    Returns
+    -------
+    ModelArtifact
+        ``meta`` holds ``history`` (list of ``[epoch, val_rmse_deg]``), ``best_epoch``,
+        ``best_val_rmse_deg``, ``n_train_windows``, ``train_seconds`` and the parameters.
+    """
+    input_channels = tuple(tuple(c) for c in input_channels)
+    target_channels = tuple(tuple(c) for c in target_channels)
+    if not train_trials:
+        raise ValueError("no training trials")
+    if epochs < 1 or eval_every < 1 or batch_size < 1 or window < 1:
+        raise ValueError("epochs, eval_every, batch_size and window must be >= 1")
+    dev = default_device(device)
+
+    x_raw = [trial_array(df, input_channels, name=_trial_name(df, i)) for i, df in enumerate(train_trials)]
+    y_raw = [trial_array(df, target_channels, name=_trial_name(df, i)) for i, df in enumerate(train_trials)]
+    in_scaler = MinMaxScaler.from_trials(x_raw)
+    out_scaler = MinMaxScaler.from_trials(y_raw)
+    train = WindowedTrials([MinMaxScaler.fit(x).transform(x) for x in x_raw],
+                           [MinMaxScaler.fit(y).transform(y) for y in y_raw],
+                           window=window, stride=train_stride, device=dev)
+    if len(train) == 0:
+        raise ValueError(f"no complete training window of {window} frames")
+    val = None
+    if val_trials:
+        vx = [normalise_inputs(trial_array(df, input_channels, name=_trial_name(df, i)), in_scaler, eval_input_scaling)
+              for i, df in enumerate(val_trials)]
+        vy = [trial_array(df, target_channels, name=_trial_name(df, i)) for i, df in enumerate(val_trials)]
+        val = WindowedTrials(vx, vy, window=window, device=dev)  # targets stay in degrees
+    span = torch.as_tensor(out_scaler.span, dtype=torch.float32, device=dev)
+    lo_t = torch.as_tensor(out_scaler.minimum, dtype=torch.float32, device=dev)
+
+    t0 = time.perf_counter()
+    with deterministic_torch(seed, num_threads):
+        gen = torch.Generator(device=dev).manual_seed(seed)
+        net = CoordinationLSTM(len(input_channels), hidden_size, num_layers, len(target_channels)).to(dev)
+        opt = torch.optim.Adam(net.parameters(), lr=learning_rate, weight_decay=weight_decay)
+        loss_fn = nn.MSELoss()
+        history: list[list[float]] = []
+        best = (np.inf, 0, copy.deepcopy(net.state_dict()))
+        n = len(train)
+        for epoch in tqdm(range(1, epochs + 1), disable=not progress, desc="epochs", leave=False):
+            net.train()
+            order = torch.randperm(n, generator=gen, device=dev)
+            for lo in range(0, n, batch_size):
+                xb, yb = train.batch(order[lo:lo + batch_size])
+                if noise_std > 0:
+                    xb = xb + noise_std * torch.randn(xb.shape, generator=gen, device=dev)
+                opt.zero_grad(set_to_none=True)
+                loss = loss_fn(net(xb), yb)
+                loss.backward()
+                opt.step()
+            if epoch % eval_every == 0 or epoch == epochs:
+                if val is None or len(val) == 0:
+                    best = (np.nan, epoch, copy.deepcopy(net.state_dict()))
+                    continue
+                pred = _predict_windows(net, val, eval_batch_size) * span + lo_t
+                true = val.y[val.starts + window - 1]
+                rmse = float(torch.sqrt(((pred - true) ** 2).mean(dim=0)).mean())
+                history.append([epoch, rmse])
+                if rmse < best[0]:
+                    best = (rmse, epoch, copy.deepcopy(net.state_dict()))
+    seconds = time.perf_counter() - t0
+    info = {
+        **dict(meta or {}),
+        "history": history, "best_epoch": best[1], "best_val_rmse_deg": float(best[0]),
+        "n_train_windows": len(train), "n_val_windows": len(val) if val is not None else 0,
+        "train_seconds": seconds, "device": str(dev),
+        "training": {"learning_rate": learning_rate, "batch_size": batch_size, "epochs": epochs,
+                     "eval_every": eval_every, "noise_std": noise_std, "weight_decay": weight_decay,
+                     "seed": seed, "train_stride": train_stride, "eval_input_scaling": eval_input_scaling},
+    }
+    return ModelArtifact(
+        state_dict={k: v.detach().cpu() for k, v in best[2].items()},
+        config=net.config(), input_channels=input_channels, target_channels=target_channels,
+        window=int(window), sampling_rate_hz=_rate_hz(train_trials[0]),
+        input_scaler=in_scaler, target_scaler=out_scaler, data_source=data_source, meta=info,
+    )
+
+
+def _rate_hz(df: pd.DataFrame) -> float:
+    t = np.asarray(df.index, dtype=float)
+    return float(round(1.0 / np.median(np.diff(t)), 6)) if len(t) > 1 else 60.0
+
+
+def predict_trial(artifact: ModelArtifact, kinematics: pd.DataFrame, *, eval_input_scaling: EvalScaling = "per_trial",
+                  net: nn.Module | None = None, batch_size: int = 65_536) -> pd.DataFrame:
+    """Predictions (degrees) of ``artifact`` over a trial, one row per complete window, at its last frame.
+
+    Returns a DataFrame indexed by the window-end times, columns the target (joint, plane) pairs;
+    windows with a missing input frame are left out.
+    """
+    net = artifact.build_model() if net is None else net
+    name = _trial_name(kinematics, 0)
+    x = normalise_inputs(trial_array(kinematics, artifact.input_channels, name=name), artifact.input_scaler,
+                         eval_input_scaling)
+    dummy = np.zeros((x.shape[0], len(artifact.target_channels)))
+    data = WindowedTrials([x], [dummy], window=artifact.window)
+    pred = _predict_windows(net.cpu(), data, batch_size).numpy().astype(np.float64)
+    pred = artifact.target_scaler.inverse_transform(pred)
+    ends = data.starts.numpy() + artifact.window - 1
+    cols = pd.MultiIndex.from_tuples(artifact.target_channels, names=list(kinematics.columns.names))
+    return pd.DataFrame(pred, index=kinematics.index[ends], columns=cols)
