@@ -1,0 +1,238 @@
+"""The Xsens MVN network streamer's joint-angle datagram, ``MXTP20``: encode and parse.
+
+Layout (MVN real-time network streaming protocol; all fields big-endian)::
+
+    header, 24 bytes
+      0  6s  id string            b"MXTP20"
+      6  u4  sample counter       frame number of the recording
+     10  u1  datagram counter     index of this datagram within the sample; bit 7 set on the last one
+     11  u1  number of items      joints in this datagram
+     12  u4  time code            milliseconds (the replay sender: milliseconds since its start)
+     16  u1  character id         which actor
+     17  u1  body segments        23 for the MVN body model
+     18  u1  props
+     19  u1  finger segments
+     20  2x  reserved
+     22  u2  payload size         bytes after the header (20 x number of items)
+    payload, 20 bytes per joint
+      i4  parent connection id    256 x parent segment id + point id
+      i4  child connection id     256 x child segment id + point id
+      f4  rotation x, y, z        degrees (the joint's ZXY Euler angles: Frontal, Transverse, Sagittal)
+
+Joint ids follow MVN's body-model numbering of the 23 segments (1 Pelvis, 2 L5, 3 L3, 4 T12,
+5 T8, 6 Neck, 7 Head, 8-11 right shoulder/upper arm/forearm/hand, 12-15 left ditto, 16-19 right
+upper leg/lower leg/foot/toe, 20-23 left ditto); a joint connects its parent segment to its child
+segment (:data:`JOINT_SEGMENTS`). The child's connection point is its origin (point id 1); the
+parent's point id is 2, 3, ... in the order of the parent's child joints (T8 and the pelvis carry
+several). The 22 joints are sent in :data:`analysis.io.constants.JOINTS` order; the parser accepts
+any order and maps each item by its (parent, child) connection ids.
+
+:func:`parse_joint_angles` never trusts a datagram: a short, long or truncated buffer, a wrong id,
+an item count that does not match the payload, or an unknown joint raises :class:`DatagramError`
+(a subclass of :class:`analysis.io.errors.DataFormatError` naming the field), which the live source
+counts and drops.
+
+Examples
+--------
+>>> import numpy as np
+>>> angles = np.arange(66, dtype=np.float64).reshape(22, 3)
+>>> d = encode_joint_angles(angles, sample_counter=7, time_code_ms=1234)
+>>> len(d), d[:6]
+(464, b'MXTP20')
+>>> p = parse_joint_angles(d)
+>>> p.sample_counter, p.time_code_ms, bool(np.array_equal(p.angles_deg, angles))
+(7, 1234, True)
+>>> parse_joint_angles(d[:100])
+Traceback (most recent call last):
+...
+analysis.realtime.mxtp.DatagramError: datagram: payload: expected 440 bytes (22 items x 20), found 76 bytes
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..io.constants import JOINTS, PLANES
+from ..io.errors import DataFormatError
+
+#: The joint-angle message type.
+MXTP20_ID: bytes = b"MXTP20"
+#: ``struct`` format of the 24-byte header.
+HEADER_FORMAT: str = ">6sIBBIBBBB2xH"
+HEADER_SIZE: int = struct.calcsize(HEADER_FORMAT)
+#: Bytes per joint item.
+ITEM_SIZE: int = 20
+#: Bit of the datagram counter that marks the last datagram of a sample.
+LAST_DATAGRAM_FLAG: int = 0x80
+#: Segments of the MVN body model (the header's segment count).
+N_BODY_SEGMENTS: int = 23
+#: One payload item (big-endian): parent id, child id, three rotations.
+ITEM_DTYPE = np.dtype([("parent", ">i4"), ("child", ">i4"), ("rot", ">f4", (3,))])
+
+#: MVN body-model segment ids (1-based).
+SEGMENTS: dict[str, int] = {
+    name: i + 1 for i, name in enumerate((
+        "Pelvis", "L5", "L3", "T12", "T8", "Neck", "Head",
+        "RightShoulder", "RightUpperArm", "RightForeArm", "RightHand",
+        "LeftShoulder", "LeftUpperArm", "LeftForeArm", "LeftHand",
+        "RightUpperLeg", "RightLowerLeg", "RightFoot", "RightToe",
+        "LeftUpperLeg", "LeftLowerLeg", "LeftFoot", "LeftToe",
+    ))
+}
+
+#: Joint -> (parent segment, child segment), in :data:`JOINTS` order.
+JOINT_SEGMENTS: dict[str, tuple[str, str]] = {
+    "jL5S1": ("Pelvis", "L5"),
+    "jL4L3": ("L5", "L3"),
+    "jL1T12": ("L3", "T12"),
+    "jT9T8": ("T12", "T8"),
+    "jT1C7": ("T8", "Neck"),
+    "jC1Head": ("Neck", "Head"),
+    "jRightT4Shoulder": ("T8", "RightShoulder"),
+    "jRightShoulder": ("RightShoulder", "RightUpperArm"),
+    "jRightElbow": ("RightUpperArm", "RightForeArm"),
+    "jRightWrist": ("RightForeArm", "RightHand"),
+    "jLeftT4Shoulder": ("T8", "LeftShoulder"),
+    "jLeftShoulder": ("LeftShoulder", "LeftUpperArm"),
+    "jLeftElbow": ("LeftUpperArm", "LeftForeArm"),
+    "jLeftWrist": ("LeftForeArm", "LeftHand"),
+    "jRightHip": ("Pelvis", "RightUpperLeg"),
+    "jRightKnee": ("RightUpperLeg", "RightLowerLeg"),
+    "jRightAnkle": ("RightLowerLeg", "RightFoot"),
+    "jRightBallFoot": ("RightFoot", "RightToe"),
+    "jLeftHip": ("Pelvis", "LeftUpperLeg"),
+    "jLeftKnee": ("LeftUpperLeg", "LeftLowerLeg"),
+    "jLeftAnkle": ("LeftLowerLeg", "LeftFoot"),
+    "jLeftBallFoot": ("LeftFoot", "LeftToe"),
+}
+assert tuple(JOINT_SEGMENTS) == JOINTS
+
+
+def _connection_ids() -> tuple[np.ndarray, np.ndarray]:
+    parent_ids, child_ids, used = [], [], {}
+    for joint in JOINTS:
+        parent, child = JOINT_SEGMENTS[joint]
+        used[parent] = used.get(parent, 1) + 1
+        parent_ids.append(256 * SEGMENTS[parent] + used[parent])
+        child_ids.append(256 * SEGMENTS[child] + 1)
+    return np.asarray(parent_ids, dtype=np.int64), np.asarray(child_ids, dtype=np.int64)
+
+
+#: Parent and child connection ids of each joint, in :data:`JOINTS` order.
+PARENT_IDS, CHILD_IDS = _connection_ids()
+_JOINT_OF_IDS: dict[tuple[int, int], int] = {(int(p), int(c)): i for i, (p, c) in enumerate(zip(PARENT_IDS, CHILD_IDS))}
+_HEADER = struct.Struct(HEADER_FORMAT)
+
+
+class DatagramError(DataFormatError):
+    """A datagram that is not a valid ``MXTP20`` joint-angle message (the message names the field)."""
+
+
+@dataclass(frozen=True)
+class JointAngles:
+    """One parsed ``MXTP20`` datagram.
+
+    Attributes
+    ----------
+    sample_counter, datagram_counter, time_code_ms, character_id
+        Header fields.
+    angles_deg
+        float64 array (22 joints in :data:`JOINTS` order x 3 planes in :data:`PLANES` order);
+        joints the datagram did not carry are NaN.
+    """
+
+    sample_counter: int
+    datagram_counter: int
+    time_code_ms: int
+    character_id: int
+    angles_deg: np.ndarray
+
+
+def encode_joint_angles(
+    angles_deg: np.ndarray,
+    *,
+    sample_counter: int,
+    time_code_ms: int = 0,
+    character_id: int = 0,
+    datagram_counter: int = LAST_DATAGRAM_FLAG,
+) -> bytes:
+    """One ``MXTP20`` datagram of all 22 joints.
+
+    Parameters
+    ----------
+    angles_deg
+        22 x 3 array (:data:`JOINTS` x :data:`PLANES`), degrees.
+    sample_counter
+        Frame number (wraps at 2**32).
+    time_code_ms
+        Time code in milliseconds (wraps at 2**32).
+    character_id, datagram_counter
+        Header fields (one datagram per sample: the last-datagram flag set).
+
+    Returns
+    -------
+    bytes
+        24-byte header and 22 x 20 bytes of payload.
+    """
+    a = np.asarray(angles_deg, dtype=np.float64)
+    if a.shape != (len(JOINTS), len(PLANES)):
+        raise ValueError(f"angles_deg must be {len(JOINTS)} x {len(PLANES)} (JOINTS x PLANES), got {a.shape}")
+    items = np.empty(len(JOINTS), dtype=ITEM_DTYPE)
+    items["parent"] = PARENT_IDS
+    items["child"] = CHILD_IDS
+    items["rot"] = a
+    header = _HEADER.pack(MXTP20_ID, sample_counter & 0xFFFFFFFF, datagram_counter & 0xFF, len(JOINTS),
+                          time_code_ms & 0xFFFFFFFF, character_id & 0xFF, N_BODY_SEGMENTS, 0, 0,
+                          len(JOINTS) * ITEM_SIZE)
+    return header + items.tobytes()
+
+
+def parse_joint_angles(data: bytes | bytearray | memoryview, *, name: str = "datagram") -> JointAngles:
+    """Parse and validate one ``MXTP20`` datagram.
+
+    Parameters
+    ----------
+    data
+        The received bytes.
+    name
+        What to call the datagram in error messages (e.g. the sender's address).
+
+    Returns
+    -------
+    JointAngles
+        The header fields and the 22 x 3 angles (NaN for joints not in the datagram).
+
+    Raises
+    ------
+    DatagramError
+        Truncated or over-long buffer, wrong id string, item count that does not match the payload
+        size, more items than joints, or connection ids of no known joint.
+    """
+    n = len(data)
+    if n < HEADER_SIZE:
+        raise DatagramError(name, "header", f"{HEADER_SIZE} bytes", f"{n} bytes")
+    (ident, sample, dgram, n_items, time_code, character, _segs, _props, _fingers, payload) = _HEADER.unpack_from(data)
+    if ident != MXTP20_ID:
+        raise DatagramError(name, "id string", repr(MXTP20_ID), repr(bytes(ident)))
+    if n_items == 0 or n_items > len(JOINTS):
+        raise DatagramError(name, "number of items", f"1..{len(JOINTS)} joints", str(n_items))
+    if payload != n_items * ITEM_SIZE:
+        raise DatagramError(name, "payload size", f"{n_items * ITEM_SIZE} bytes ({n_items} items x {ITEM_SIZE})",
+                            f"{payload} bytes")
+    if n - HEADER_SIZE != payload:
+        raise DatagramError(name, "payload", f"{payload} bytes ({n_items} items x {ITEM_SIZE})",
+                            f"{n - HEADER_SIZE} bytes")
+    items = np.frombuffer(data, dtype=ITEM_DTYPE, count=n_items, offset=HEADER_SIZE)
+    if n_items == len(JOINTS) and np.array_equal(items["parent"], PARENT_IDS) and np.array_equal(items["child"], CHILD_IDS):
+        angles = items["rot"].astype(np.float64)
+    else:
+        angles = np.full((len(JOINTS), len(PLANES)), np.nan)
+        for k, (p, c) in enumerate(zip(items["parent"].tolist(), items["child"].tolist())):
+            j = _JOINT_OF_IDS.get((p, c))
+            if j is None:
+                raise DatagramError(name, f"item {k}", "connection ids of an MVN joint", f"parent {p}, child {c}")
+            angles[j] = items["rot"][k]
+    return JointAngles(int(sample), int(dgram), int(time_code), int(character), angles)
