@@ -175,7 +175,7 @@ class Controller:
             damping_nm_s_per_rad=p.damping_nm_s_per_rad, kp_nm_per_rad=p.kp_nm_per_rad, kd_nm_s_per_rad=kd,
             max_velocity_rad_s=p.max_velocity_rad_s, max_torque_nm=p.max_torque_nm,
             encoder_noise_rad=np.deg2rad(p.encoder_noise_deg), gear_ratio=p.gear_ratio, substeps=p.substeps,
-            seed=config.seed + k, initial_position_rad=np.deg2rad(s0)) for k, (n, s0) in enumerate(zip(names, start))]
+            seed=config.seed + k, initial_position_rad=np.deg2rad(s0)) for k, (n, s0) in enumerate(zip(names, start, strict=True))]
         safe = [lim.safe_deg for lim in limits]
         safety = SafetyLayer(
             lower_deg=np.array([lim.lower_deg for lim in limits]), upper_deg=np.array([lim.upper_deg for lim in limits]),
@@ -232,7 +232,7 @@ class Controller:
         cmd = self.safety.command(self._pred if self._have_pred else None, now_s=now_s,
                                   last_good_input_s=self._last_good_s)
         act_deg = [np.rad2deg(a.output_position) for a in self.actuators]
-        for a, c in zip(self.actuators, cmd):
+        for a, c in zip(self.actuators, cmd, strict=True):
             a.set_output_position(float(np.deg2rad(c)))
         t_cmd = self.perf()
         n = len(self.joint_names)

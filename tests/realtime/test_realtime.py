@@ -23,7 +23,11 @@ from analysis.realtime import mxtp
 from analysis.realtime.actuator import SimulatedJointActuator
 from analysis.realtime.controller import Controller, ControllerConfig, run
 from analysis.realtime.evaluation import (
-    corrupting, lag_s, realtime_like_noise, score_replay, simulate_replay,
+    corrupting,
+    lag_s,
+    realtime_like_noise,
+    score_replay,
+    simulate_replay,
 )
 from analysis.realtime.predictor import FramePredictor, offline_predictions, tiny_artifact
 from analysis.realtime.safety import FAULT_BAD_INPUT, FAULT_STALE_INPUT, SafetyLayer
@@ -67,7 +71,7 @@ def test_mxtp20_real_layout_field_by_field():
     p = mxtp.parse_joint_angles(d)
     assert p.sample_counter == 0x01020304 and p.time_code_ms == 5000 and p.character_id == 2
     np.testing.assert_allclose(p.angles_deg, angles.astype(np.float32))
-    assert len(set(zip(mxtp.PARENT_IDS.tolist(), mxtp.CHILD_IDS.tolist()))) == 22   # ids identify joints
+    assert len(set(zip(mxtp.PARENT_IDS.tolist(), mxtp.CHILD_IDS.tolist(), strict=True))) == 22   # ids identify joints
 
 
 def test_mxtp20_items_in_any_order_and_subsets():
