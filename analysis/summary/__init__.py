@@ -1,0 +1,15 @@
+"""The reviewer's report: the dissertation's values beside this run's, and the offline HTML report.
+
+- :mod:`analysis.summary.metrics`: reading ``results/<chapter>/metrics.json`` by path.
+- :mod:`analysis.summary.rules`: the agreement rule of each value.
+- :mod:`analysis.summary.table`: the summary table (``reports/summary.md``) and the check.
+- :mod:`analysis.summary.html`: ``reports/index.html`` and the rendered notebooks.
+
+Command line: ``python -m analysis.summary build | check | table`` (see ``__main__``).
+"""
+
+from __future__ import annotations
+
+from .table import build_rows, counts, failures, to_markdown
+
+__all__ = ["build_rows", "counts", "failures", "to_markdown"]

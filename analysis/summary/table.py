@@ -1,0 +1,165 @@
+"""The summary table: one row per dissertation value, this run's value beside it, and whether they agree.
+
+It reads only ``results/<chapter>/metrics.json``; the dissertation's values come
+from :mod:`analysis.reference`; nothing is typed by hand.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> rows = build_rows(results_dir=pathlib.Path(tempfile.mkdtemp()))
+>>> {r.agrees for r in rows if r.ref.metric is not None} <= {"not run", "n/a"}
+True
+>>> counts(rows)["n_values"] == len(rows)
+True
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..paths import RESULTS_DIR
+from ..reference import ReferenceValue, load_reference_values
+from .metrics import ChapterResult, read_chapter
+from .rules import Verdict, evaluate
+
+COLUMNS: tuple[str, ...] = ("id", "quantity", "where", "dissertation", "this run", "data source", "profile",
+                            "agrees?", "rule")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of the summary table."""
+
+    ref: ReferenceValue
+    verdict: Verdict
+    data_source: str
+    profile: str
+
+    @property
+    def agrees(self) -> str:
+        return self.verdict.agrees
+
+    def cells(self) -> tuple[str, ...]:
+        """The row's cells in :data:`COLUMNS` order (plain text)."""
+        rule = f"{self.ref.rule.kind}: {self.ref.rule.why}"
+        if self.verdict.detail and self.verdict.agrees in ("yes", "no", "missing"):
+            rule += f" [{self.verdict.detail}]"
+        return (self.ref.id, self.ref.quantity, self.ref.where.label(), self.ref.display_value(),
+                self.verdict.run_text, self.data_source, self.profile, self.verdict.agrees, rule)
+
+
+def chapters_of(values: Sequence[ReferenceValue]) -> list[str]:
+    """The results folders the values are read from, in first-use order."""
+    seen: dict[str, None] = {}
+    for v in values:
+        if v.metric is not None:
+            seen.setdefault(v.metric.chapter)
+    return list(seen)
+
+
+def build_rows(values: Sequence[ReferenceValue] | None = None, *, results_dir: Path = RESULTS_DIR) -> list[Row]:
+    """Evaluate every reference value against ``results_dir``.
+
+    Parameters
+    ----------
+    values
+        Reference values (default: :func:`analysis.reference.load_reference_values`).
+    results_dir
+        The ``results/`` folder to read.
+
+    Returns
+    -------
+    list of Row
+        One per reference value, in the values' order.
+    """
+    values = list(values) if values is not None else load_reference_values()
+    chapters: dict[str, ChapterResult] = {c: read_chapter(c, results_dir) for c in chapters_of(values)}
+    rows = []
+    for v in values:
+        ch = chapters.get(v.metric.chapter) if v.metric else None
+        verdict = evaluate(v, ch)
+        source = (ch.data_source or "-") if ch and ch.status == "run" else "-"
+        profile = (ch.profile or "-") if ch and ch.status == "run" else "-"
+        rows.append(Row(v, verdict, source, profile))
+    return rows
+
+
+def counts(rows: Sequence[Row]) -> dict[str, int]:
+    """How many rows agree, disagree, are not applicable, missing or not run."""
+    c = Counter(r.agrees for r in rows)
+    return {"n_values": len(rows), "n_agree": c["yes"], "n_disagree": c["no"], "n_not_applicable": c["n/a"],
+            "n_missing": c["missing"], "n_not_run": c["not run"]}
+
+
+def check_allowed(allowed: Mapping[str, str], values: Sequence[ReferenceValue]) -> None:
+    """Refuse known-difference entries that name no reference value.
+
+    Raises
+    ------
+    ValueError
+        Naming the unknown ids.
+
+    Examples
+    --------
+    >>> check_allowed({"ch5.chosen_k": "K=4 here"}, load_reference_values())
+    >>> check_allowed({"ch5.nope": "x"}, load_reference_values())
+    Traceback (most recent call last):
+    ...
+    ValueError: summary.allowed_disagreements names unknown reference values ['ch5.nope']
+    """
+    unknown = sorted(set(allowed) - {v.id for v in values})
+    if unknown:
+        raise ValueError(f"summary.allowed_disagreements names unknown reference values {unknown}")
+
+
+def failures(rows: Sequence[Row], *, allowed: Mapping[str, str], require_all: bool = False) -> list[Row]:
+    """Rows that make ``python -m analysis.summary check`` fail.
+
+    A row fails when it disagrees and is not in ``allowed`` (id -> documented
+    reason), when its metric is missing from a chapter that ran (a broken
+    hand-over), or, with ``require_all``, when its chapter has not run.
+    """
+    bad = []
+    for r in rows:
+        if r.agrees == "no" and r.ref.id not in allowed:
+            bad.append(r)
+        elif r.agrees == "missing" or (require_all and r.agrees == "not run"):
+            bad.append(r)
+    return bad
+
+
+def _md_cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def to_markdown(rows: Sequence[Row], *, allowed: Mapping[str, str] | None = None) -> str:
+    """The table as GitHub markdown, with a header line of counts.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> md = to_markdown(build_rows(results_dir=pathlib.Path(tempfile.mkdtemp())))
+    >>> md.splitlines()[2].startswith("| id | quantity |")
+    True
+    """
+    allowed = allowed or {}
+    c = counts(rows)
+    lines = [f"{c['n_values']} reported values: {c['n_agree']} agree, {c['n_disagree']} differ, "
+             f"{c['n_not_applicable']} not compared, {c['n_missing']} missing, {c['n_not_run']} not run.", ""]
+    lines.append("| " + " | ".join(COLUMNS) + " |")
+    lines.append("|" + "---|" * len(COLUMNS))
+    for r in rows:
+        cells = list(r.cells())
+        if r.agrees == "no" and r.ref.id in allowed:
+            cells[7] = f"no (known: {allowed[r.ref.id]})"
+        lines.append("| " + " | ".join(_md_cell(x) for x in cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def metrics_of(rows: Sequence[Row]) -> dict:
+    """The summary's own metrics: the counts and each value's agreement (deterministic: no times)."""
+    return {**counts(rows), "agreement": {r.ref.id: r.agrees for r in rows},
+            "this_run": {r.ref.id: r.verdict.run_value for r in rows if r.verdict.run_value is not None}}

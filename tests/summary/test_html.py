@@ -1,0 +1,160 @@
+"""The offline HTML report, checked in a real headless browser (Debian's chromium)."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from analysis.reference import load_reference_values
+from analysis.summary import __main__ as cli
+from analysis.summary.html import _tiny_png, build_report, new_demo_notebook, notebook_stages, render_notebook
+from analysis.summary.table import build_rows
+from tests.summary.fake_results import write_results
+
+CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
+REMOTE = re.compile(r"<(?:script|img|link|iframe)\b[^>]*\s(?:src|href)=\"(?:https?:)?//", re.I)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    """A small report: fake metrics of every chapter, two executed notebooks, three figures."""
+    root = tmp_path_factory.mktemp("report")
+    results = write_results(root / "results")
+    reports = root / "reports"
+    reports.mkdir()
+    nbformat.write(new_demo_notebook(), reports / "05_unsupervised_modes.ipynb")
+    nb = new_demo_notebook()
+    nb.cells[0].source = "# Second\ntext"
+    nbformat.write(nb, reports / "06_vision.ipynb")
+    nbformat.write(new_demo_notebook(), reports / ".06_vision.tmp.ipynb")  # a half-run notebook: never shown
+    for rel in ("ch5/k_criteria.png", "ch5/dendrogram.png", "ch6/timeline.png"):
+        (root / "figures" / rel).parent.mkdir(parents=True, exist_ok=True)
+        (root / "figures" / rel).write_bytes(_tiny_png())
+    rows = build_rows(results_dir=results)
+    index = build_report(rows, reports_dir=reports, figures_dir=root / "figures", results_dir=results, profile="smoke",
+                         packages=["numpy", "no-such-package-xyz"], git_revision="abc123",
+                         allowed={"ch4.pcc_champ_ankle": "a documented reason"})
+    return index, rows
+
+
+def test_index_has_every_section_and_one_row_per_value(report):
+    index, rows = report
+    page = index.read_text()
+    assert len(re.findall(r"<tr class=\"[\w-]+\" data-id=", page)) == len(load_reference_values()) == len(rows)
+    for anchor in ("summary", "notebooks", "gallery", "parameters", "software"):
+        assert f'id="{anchor}"' in page
+    assert 'id="git-revision">abc123<' in page and 'id="profile">smoke<' in page
+    assert "synthetic cohort" in page and "no (known: a documented reason)" in page
+    assert "not installed" in page and "numpy" in page
+    assert 'href="html/05_unsupervised_modes.html"' in page and ".06_vision.tmp" not in page
+    assert ">1.5<" in page  # the run time from papermill's metadata
+    assert not REMOTE.search(page)
+
+
+def test_rendered_notebooks_and_figures_are_local(report):
+    index, _ = report
+    html_dir = index.parent / "html"
+    assert sorted(p.name for p in html_dir.glob("*.html")) == ["05_unsupervised_modes.html", "06_vision.html"]
+    assert sorted(p.relative_to(html_dir).as_posix() for p in html_dir.rglob("*.png")) == [
+        "figures/ch5/dendrogram.png", "figures/ch5/k_criteria.png", "figures/ch6/timeline.png"]
+    for page in html_dir.glob("*.html"):
+        text = page.read_text()
+        assert not REMOTE.search(text) and "cdnjs" not in text
+        assert "data:image/png;base64," in text
+
+
+def test_rebuilding_replaces_the_html_folder(tmp_path):
+    reports = tmp_path / "reports"
+    (reports / "html").mkdir(parents=True)
+    (reports / "html" / "stale.html").write_text("old")
+    build_report([], reports_dir=reports, figures_dir=tmp_path / "figures", results_dir=tmp_path / "results",
+                 profile="smoke", packages=[], git_revision=None)
+    assert not (reports / "html" / "stale.html").exists() and (reports / "index.html").is_file()
+    assert not [p for p in reports.iterdir() if p.name.startswith(".")]
+
+
+def test_notebook_status_and_stage_names(tmp_path):
+    nb = new_demo_notebook()
+    nb.cells[2].outputs.append(nbformat.v4.new_output("error", ename="E", evalue="x", traceback=[]))
+    info = render_notebook(nb, tmp_path / "x.html", name="x", stage="vision", hide_code=True)
+    assert info.status == "failed" and info.stage == "vision" and info.duration_s == 1.5
+    assert "plot()" not in (tmp_path / "x.html").read_text()
+    stages = notebook_stages()
+    assert stages.get("00_methods_statistics") == "methods" and stages.get("01_data") == "data"
+
+
+def test_build_command_writes_the_report_and_metrics(tmp_path, monkeypatch):
+    from analysis import paths
+
+    results = write_results(tmp_path / "results")
+    for name, value in {"RESULTS_DIR": results, "REPORTS_DIR": tmp_path / "reports",
+                        "FIGURES_DIR": tmp_path / "figures"}.items():
+        monkeypatch.setattr(paths, name, value)
+    monkeypatch.setattr("analysis.reporting.RESULTS_DIR", results)
+    assert cli.main(["build", "--profile", "smoke"]) == 0
+    summary = (tmp_path / "reports" / "summary.md").read_text()
+    assert summary.startswith("# Dissertation vs this run") and "| ch5.chosen_k |" in summary
+    m = json.loads((results / "summary" / "metrics.json").read_text())
+    assert m["profile"] == "smoke" and m["data_source"] == "synthetic cohort" and m["metrics"]["n_values"] > 50
+    assert (tmp_path / "reports" / "index.html").is_file()
+
+
+def _browser_check(page: Path, tmp_path: Path) -> dict:
+    """Load ``page`` in headless chromium (network off) and report its images and summary rows."""
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    harness = tmp_path / "harness.html"
+    harness.write_text(f"""<!DOCTYPE html><html><body>
+<iframe id="f" src="{page.as_uri()}" style="width:1200px;height:900px"></iframe>
+<script>
+const f = document.getElementById('f');
+f.onload = () => {{
+  const d = f.contentDocument, imgs = Array.from(d.images);
+  const done = () => {{
+    if (imgs.some(i => !i.complete)) {{ setTimeout(done, 50); return; }}
+    const out = {{title: d.title, n_images: imgs.length,
+      broken: imgs.filter(i => !(i.naturalWidth > 0)).map(i => i.getAttribute('src').slice(0, 80)),
+      rows: d.querySelectorAll('#summary-table tbody tr').length,
+      remote: Array.from(d.querySelectorAll('script[src],link[href],img[src]')).map(e => e.src || e.href)
+                .filter(u => /^https?:/.test(u))}};
+    const pre = document.createElement('pre'); pre.id = 'result'; pre.textContent = JSON.stringify(out);
+    document.body.appendChild(pre);
+  }};
+  done();
+}};
+</script></body></html>""")
+    proc = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--allow-file-access-from-files",
+                           "--host-resolver-rules=MAP * ~NOTFOUND", "--virtual-time-budget=15000",
+                           f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom", harness.as_uri()],
+                          capture_output=True, text=True, timeout=60)
+    m = re.search(r'<pre id="result">(.*?)</pre>', proc.stdout, flags=re.S)
+    assert m, f"the page did not finish loading:\n{proc.stderr[-2000:]}"
+    import html
+
+    return json.loads(html.unescape(m.group(1)))
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (apt-get install chromium; .ci/run does it)")
+def test_the_report_opens_offline_in_a_real_browser(report, tmp_path):
+    index, rows = report
+    got = _browser_check(index, tmp_path)
+    assert got["title"].startswith("Study report")
+    assert got["rows"] == len(load_reference_values())
+    assert got["n_images"] == 3 and got["broken"] == [] and got["remote"] == []
+    nb_page = _browser_check(index.parent / "html" / "05_unsupervised_modes.html", tmp_path / "nb")
+    assert nb_page["n_images"] >= 1 and nb_page["broken"] == [] and nb_page["remote"] == []
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (apt-get install chromium; .ci/run does it)")
+def test_the_browser_check_sees_a_missing_image(report, tmp_path):
+    index, _ = report
+    copy = tmp_path / "copy"
+    shutil.copytree(index.parent, copy)
+    (copy / "html" / "figures" / "ch6" / "timeline.png").unlink()
+    got = _browser_check(copy / "index.html", tmp_path)
+    assert got["broken"] == ["html/figures/ch6/timeline.png"]

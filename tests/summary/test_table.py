@@ -1,0 +1,94 @@
+"""The summary table on chapter metrics in the issues' layouts, the check's exit codes, determinism."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+
+from analysis import paths
+from analysis.params import ParameterError, validate_section
+from analysis.summary import __main__ as cli
+from analysis.summary.table import build_rows, counts, failures, metrics_of, to_markdown
+from tests.summary.fake_results import chapter_metrics, write_results
+
+
+@pytest.fixture
+def results(tmp_path):
+    return write_results(tmp_path / "results")
+
+
+def test_every_value_resolves_on_metrics_in_the_issues_layouts(results):
+    rows = build_rows(results_dir=results)
+    assert not [(r.ref.id, r.verdict.detail) for r in rows if r.agrees in ("missing", "not run")]
+    c = counts(rows)
+    assert c["n_values"] == len(rows) and c["n_agree"] > 50
+    by = {r.ref.id: r for r in rows}
+    # the fake PCC of the CHAMP ankle (0.9) is 0.068 from the dissertation's 0.8318: outside 0.05
+    assert by["ch4.pcc_champ_ankle"].agrees == "no"
+    assert by["ch4.more_subjects_gain_deg"].agrees == "n/a"  # full profile only
+    assert by["ch5.external_accuracy_percent"].verdict.run_text == "95%"
+    assert all(r.data_source == "synthetic cohort" and r.profile == "default" for r in rows if r.ref.metric)
+
+
+def test_chapters_that_have_not_run_show_as_not_run(tmp_path):
+    m = chapter_metrics()
+    results = write_results(tmp_path / "r", {"ch5": m["ch5"]})
+    rows = build_rows(results_dir=results)
+    status = {r.ref.metric.chapter: set() for r in rows if r.ref.metric}
+    for r in rows:
+        if r.ref.metric:
+            status[r.ref.metric.chapter].add(r.agrees)
+    assert status["ch3"] == status["ch6"] == {"not run"} and "not run" not in status["ch5"]
+
+
+def test_failures_allowed_missing_and_require_all(tmp_path):
+    m = chapter_metrics()
+    del m["ch5"]["knn_test_accuracy"]
+    results = write_results(tmp_path / "r", {k: m[k] for k in ("ch4", "ch5")})
+    rows = build_rows(results_dir=results)
+    bad = {r.ref.id for r in failures(rows, allowed={})}
+    assert bad == {"ch4.pcc_champ_ankle", "ch5.knn_test_accuracy_percent"}
+    assert {r.ref.id for r in failures(rows, allowed={"ch4.pcc_champ_ankle": "why"})} == {"ch5.knn_test_accuracy_percent"}
+    strict = {r.ref.id for r in failures(rows, allowed={}, require_all=True)}
+    assert bad < strict and any(i.startswith("ch3.") for i in strict)
+    md = to_markdown(rows, allowed={"ch4.pcc_champ_ankle": "synthetic CHAMP is smoother"})
+    assert "no (known: synthetic CHAMP is smoother)" in md
+
+
+def test_summary_metrics_are_deterministic_and_follow_the_inputs(results):
+    a = metrics_of(build_rows(results_dir=results))
+    assert a == metrics_of(build_rows(results_dir=results))
+    json.dumps(a)
+    assert a["this_run"]["ch5.chosen_k"] == 3 and a["agreement"]["ch5.chosen_k"] == "yes"
+    m = copy.deepcopy(chapter_metrics())
+    m["ch5"]["chosen_k"] = 4
+    b = metrics_of(build_rows(results_dir=write_results(results.parent / "other", m)))
+    assert b["agreement"]["ch5.chosen_k"] == "no" and b["n_disagree"] == a["n_disagree"] + 1
+
+
+def test_check_command_exit_codes(results, monkeypatch, capsys):
+    monkeypatch.setattr(paths, "RESULTS_DIR", results)
+    assert cli.main(["check", "--profile", "default"]) == 1
+    err = capsys.readouterr().err
+    assert "FAIL ch4.pcc_champ_ankle: no" in err
+    m = chapter_metrics()
+    m["ch4"]["pcc"]["champ"]["ankle"] = {"mean": 0.84, "std": 0.01}
+    write_results(results, m)
+    assert cli.main(["check", "--profile", "default"]) == 0
+    write_results(results, {"ch3": {}})  # a chapter that stopped writing its values
+    assert cli.main(["check", "--profile", "default"]) == 1
+    assert "missing" in capsys.readouterr().err
+
+
+def test_params_refuse_unknown_ids_and_empty_reasons(results, monkeypatch, capsys):
+    assert validate_section("summary", {"allowed_disagreements": {"ch5.chosen_k": "K=4 here"}}, profile="smoke")
+    with pytest.raises(ParameterError, match="reason"):
+        validate_section("summary", {"allowed_disagreements": {"ch5.chosen_k": " "}}, profile="smoke")
+    monkeypatch.setattr(paths, "RESULTS_DIR", results)
+    real = validate_section
+    monkeypatch.setattr("analysis.params.validate_section", lambda s, v, profile: real(
+        s, {"allowed_disagreements": {"ch5.nope": "x"}}, profile=profile))
+    assert cli.main(["check", "--profile", "default"]) == 2
+    assert "unknown reference values ['ch5.nope']" in capsys.readouterr().err
