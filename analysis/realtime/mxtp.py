@@ -51,7 +51,7 @@ analysis.realtime.mxtp.DatagramError: datagram: payload: expected 440 bytes (22 
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -123,16 +123,19 @@ def _connection_ids() -> tuple[np.ndarray, np.ndarray]:
 
 #: Parent and child connection ids of each joint, in :data:`JOINTS` order.
 PARENT_IDS, CHILD_IDS = _connection_ids()
-_JOINT_OF_IDS: dict[tuple[int, int], int] = {(int(p), int(c)): i for i, (p, c) in enumerate(zip(PARENT_IDS, CHILD_IDS))}
+_JOINT_OF_IDS: dict[tuple[int, int], int] = {(int(p), int(c)): i for i, (p, c) in enumerate(zip(PARENT_IDS, CHILD_IDS, strict=True))}
 _HEADER = struct.Struct(HEADER_FORMAT)
+# fast path of a full datagram in JOINTS order: its 44 connection ids as one struct, its rotations as a strided view
+_IDS = struct.Struct(">" + "ii12x" * len(JOINTS))
+_CANONICAL_IDS: tuple[int, ...] = tuple(int(v) for pc in zip(PARENT_IDS, CHILD_IDS, strict=True) for v in pc)
+_ROT_DTYPE = np.dtype({"names": ["rot"], "formats": [(">f4", (3,))], "offsets": [8], "itemsize": ITEM_SIZE})
 
 
 class DatagramError(DataFormatError):
     """A datagram that is not a valid ``MXTP20`` joint-angle message (the message names the field)."""
 
 
-@dataclass(frozen=True)
-class JointAngles:
+class JointAngles(NamedTuple):
     """One parsed ``MXTP20`` datagram.
 
     Attributes
@@ -225,14 +228,14 @@ def parse_joint_angles(data: bytes | bytearray | memoryview, *, name: str = "dat
     if n - HEADER_SIZE != payload:
         raise DatagramError(name, "payload", f"{payload} bytes ({n_items} items x {ITEM_SIZE})",
                             f"{n - HEADER_SIZE} bytes")
-    items = np.frombuffer(data, dtype=ITEM_DTYPE, count=n_items, offset=HEADER_SIZE)
-    if n_items == len(JOINTS) and np.array_equal(items["parent"], PARENT_IDS) and np.array_equal(items["child"], CHILD_IDS):
-        angles = items["rot"].astype(np.float64)
+    if n_items == len(JOINTS) and _IDS.unpack_from(data, HEADER_SIZE) == _CANONICAL_IDS:
+        angles = np.frombuffer(data, dtype=_ROT_DTYPE, count=n_items, offset=HEADER_SIZE)["rot"].astype(np.float64)
     else:
+        items = np.frombuffer(data, dtype=ITEM_DTYPE, count=n_items, offset=HEADER_SIZE)
         angles = np.full((len(JOINTS), len(PLANES)), np.nan)
-        for k, (p, c) in enumerate(zip(items["parent"].tolist(), items["child"].tolist())):
+        for k, (p, c) in enumerate(zip(items["parent"].tolist(), items["child"].tolist(), strict=True)):
             j = _JOINT_OF_IDS.get((p, c))
             if j is None:
                 raise DatagramError(name, f"item {k}", "connection ids of an MVN joint", f"parent {p}, child {c}")
             angles[j] = items["rot"][k]
-    return JointAngles(int(sample), int(dgram), int(time_code), int(character), angles)
+    return JointAngles(sample, dgram, time_code, character, angles)
