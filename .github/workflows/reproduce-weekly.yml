@@ -1,4 +1,7 @@
 name: reproduce-weekly
+# The whole pipeline on the default profile, every week: publishes reports/ (the HTML report, the
+# summary table, the executed notebooks), figures/ and results/ as an artifact, then fails loudly when
+# any reported value leaves its agreed range (python -m analysis.summary check), so drift is caught.
 on:
   schedule:
     - cron: "17 3 * * 1"   # Mondays 03:17 UTC
@@ -16,6 +19,10 @@ jobs:
         run: make reproduce TORCH_PIP_ARGS="--index-url https://download.pytorch.org/whl/cpu"
       - name: metrics
         run: .venv/bin/dvc metrics show
+      - name: summary table
+        if: always()
+        run: |
+          if [ -f reports/summary.md ]; then cat reports/summary.md >> "$GITHUB_STEP_SUMMARY"; fi
       - uses: actions/upload-artifact@v4
         if: always()
         with:
@@ -24,3 +31,5 @@ jobs:
             reports/
             figures/
             results/
+      - name: every value within its agreed range (fails on drift)
+        run: .venv/bin/python -m analysis.summary check --require-all

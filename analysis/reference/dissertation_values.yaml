@@ -435,7 +435,7 @@ values:
     unit: deg
     where: {section: "4.3.4 Bench-top test", figure: "Figure 4.8"}
     quote: "the average RMS error was 5.62 degrees for the network predictions and 7.38 degrees for the actuated trajectory"
-    metric: {chapter: ch7, path: [rmse_predicted_deg.hd, hd.rmse_predicted_deg]}
+    metric: {chapter: ch7, path: [input.hd.rmse_predicted_deg, rmse_predicted_deg.hd, hd.rmse_predicted_deg]}
     rule: *rmse_rule
   - id: ch4.benchtop_actuated_knee_rmse_deg
     chapter: 4
@@ -444,7 +444,7 @@ values:
     unit: deg
     where: {section: "4.3.4 Bench-top test", figure: "Figure 4.8"}
     quote: "the average RMS error was 5.62 degrees for the network predictions and 7.38 degrees for the actuated trajectory"
-    metric: {chapter: ch7, path: [rmse_actuated_deg.hd, hd.rmse_actuated_deg]}
+    metric: {chapter: ch7, path: [input.hd.rmse_actuated_deg, rmse_actuated_deg.hd, hd.rmse_actuated_deg]}
     rule: *rmse_rule
   - id: ch4.benchtop_lag_s
     chapter: 4
@@ -453,7 +453,7 @@ values:
     unit: s
     where: {section: "4.3.4 Bench-top test", figure: "Figure 4.8"}
     quote: "There was lag of 0.05 seconds in the response of the OSL."
-    metric: {chapter: ch7, path: [lag_s.hd, hd.lag_s]}
+    metric: {chapter: ch7, path: [input.hd.lag_s, lag_s.hd, hd.lag_s]}
     rule: &lag_rule {kind: at_most, tolerance: 0.0, why: "'less than 0.05 seconds' (section 4.4 and 7.3)"}
 
   # ---------------------------------------------------------------- Chapter 5: unsupervised modes
@@ -678,7 +678,7 @@ values:
     unit: deg
     where: {section: "7.2 Results", figure: "Figure 7.2"}
     quote: "RMS error was 17.62 degrees for the network predictions and 10.38 degrees for the actuated trajectory"
-    metric: {chapter: ch7, path: [rmse_predicted_deg.realtime, realtime.rmse_predicted_deg]}
+    metric: {chapter: ch7, path: [input.realtime.rmse_predicted_deg, rmse_predicted_deg.realtime, realtime.rmse_predicted_deg]}
     rule: &rt_rule {kind: within_abs, tolerance: 5.0, why: "5 deg: the covariate shift of live input depends on the suit's real-time engine, which is simulated here"}
   - id: ch7.rmse_actuated_realtime_deg
     chapter: 7
@@ -687,7 +687,7 @@ values:
     unit: deg
     where: {section: "7.2 Results", figure: "Figure 7.2"}
     quote: "RMS error was 17.62 degrees for the network predictions and 10.38 degrees for the actuated trajectory"
-    metric: {chapter: ch7, path: [rmse_actuated_deg.realtime, realtime.rmse_actuated_deg]}
+    metric: {chapter: ch7, path: [input.realtime.rmse_actuated_deg, rmse_actuated_deg.realtime, realtime.rmse_actuated_deg]}
     rule: *rt_rule
   - id: ch7.actuated_below_predicted_realtime
     chapter: 7
@@ -696,8 +696,8 @@ values:
     unit: ""
     where: {section: "7.2 Results", figure: "Figure 7.2"}
     quote: "predicted trajectory had an RMS error of 17.62 degrees and the actuated trajectory had an error of 10.38 degrees"
-    metric: {chapter: ch7, path: [rmse_actuated_deg.realtime, realtime.rmse_actuated_deg]}
-    rule: {kind: compare, op: "<", other: ["rmse_predicted_deg.realtime|realtime.rmse_predicted_deg"], why: "same direction"}
+    metric: {chapter: ch7, path: [input.realtime.rmse_actuated_deg, rmse_actuated_deg.realtime, realtime.rmse_actuated_deg]}
+    rule: {kind: compare, op: "<", other: ["input.realtime.rmse_predicted_deg|rmse_predicted_deg.realtime|realtime.rmse_predicted_deg"], why: "same direction"}
   - id: ch7.realtime_worse_than_offline
     chapter: 7
     quantity: Live (non-HD) input gives larger prediction error than processed (HD) input
@@ -705,8 +705,8 @@ values:
     unit: ""
     where: {section: "7.3 Discussion"}
     quote: "The RMS error of the real-time predictions were slightly greater than those observed in offline analysis"
-    metric: {chapter: ch7, path: [rmse_predicted_deg.realtime, realtime.rmse_predicted_deg]}
-    rule: {kind: compare, op: ">", other: ["rmse_predicted_deg.hd|hd.rmse_predicted_deg"], why: "same direction (covariate shift)"}
+    metric: {chapter: ch7, path: [input.realtime.rmse_predicted_deg, rmse_predicted_deg.realtime, realtime.rmse_predicted_deg]}
+    rule: {kind: compare, op: ">", other: ["input.hd.rmse_predicted_deg|rmse_predicted_deg.hd|hd.rmse_predicted_deg"], why: "same direction (covariate shift)"}
   - id: ch7.lag_s
     chapter: 7
     quantity: Lag of the leg's response behind the subject's knee (live input)
@@ -714,5 +714,5 @@ values:
     unit: s
     where: {section: "7.3 Discussion"}
     quote: "The whole pipeline of operations resulted in a lag of less than 0.05 seconds in the response of the prosthetic leg."
-    metric: {chapter: ch7, path: [lag_s.realtime, realtime.lag_s]}
+    metric: {chapter: ch7, path: [input.realtime.lag_s, lag_s.realtime, realtime.lag_s]}
     rule: *lag_rule

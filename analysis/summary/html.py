@@ -4,7 +4,8 @@ Every executed notebook in ``reports/`` is rendered with nbconvert (its images
 are embedded; the MathJax and require.js script tags that point to a CDN are
 removed, so that nothing is fetched from the network), and an index page links
 them with the summary table, a gallery of every figure (copied to
-``reports/html/figures/``), the profile and parameters each chapter ran with,
+``reports/html/figures/``; the page's stylesheet is ``reports/html/report.css``), the profile and
+parameters each chapter ran with,
 the data sources, the software versions, the git revision and the run time of
 each notebook stage (from papermill's metadata in the executed notebook).
 
@@ -260,6 +261,7 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
         notebooks = [render_notebook(p, tmp / f"{p.stem}.html", name=p.stem, stage=stages.get(p.stem), hide_code=hide_code)
                      for p in sorted(reports_dir.glob("*.ipynb")) if not p.name.startswith(".")]
         figures = copy_figures(figures_dir, tmp / "figures")
+        (tmp / "report.css").write_text(_CSS.replace("__W__", str(int(thumb_width_px))), encoding="utf-8")
         final = reports_dir / "html"
         if final.exists():
             shutil.rmtree(final)
@@ -299,7 +301,7 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Study report: dissertation vs this run</title>
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<style>{_CSS.replace("__W__", str(int(thumb_width_px)))}</style></head>
+<link rel="stylesheet" href="html/report.css"></head>
 <body>
 <h1>Powered lower-limb prosthesis control: the reproducible study</h1>
 <p class="small">Profile <strong id="profile">{_e(profile)}</strong> &middot; data source: <span id="data-source">{_e('; '.join(sources) or 'none yet')}</span>

@@ -55,6 +55,7 @@ def test_index_has_every_section_and_one_row_per_value(report):
     assert 'href="html/05_unsupervised_modes.html"' in page and ".06_vision.tmp" not in page
     assert ">1.5<" in page  # the run time from papermill's metadata
     assert not REMOTE.search(page)
+    assert 'href="html/report.css"' in page and (index.parent / "html" / "report.css").is_file()
 
 
 def test_rendered_notebooks_and_figures_are_local(report):
@@ -120,6 +121,7 @@ f.onload = () => {{
     const out = {{title: d.title, n_images: imgs.length,
       broken: imgs.filter(i => !(i.naturalWidth > 0)).map(i => i.getAttribute('src').slice(0, 80)),
       rows: d.querySelectorAll('#summary-table tbody tr').length,
+      styled: d.styleSheets.length > 0 && getComputedStyle(d.querySelector('h1')).fontSize === '25.6px',
       remote: Array.from(d.querySelectorAll('script[src],link[href],img[src]')).map(e => e.src || e.href)
                 .filter(u => /^https?:/.test(u))}};
     const pre = document.createElement('pre'); pre.id = 'result'; pre.textContent = JSON.stringify(out);
@@ -146,6 +148,7 @@ def test_the_report_opens_offline_in_a_real_browser(report, tmp_path):
     assert got["title"].startswith("Study report")
     assert got["rows"] == len(load_reference_values())
     assert got["n_images"] == 3 and got["broken"] == [] and got["remote"] == []
+    assert got["styled"], "the local stylesheet html/report.css applies"
     nb_page = _browser_check(index.parent / "html" / "05_unsupervised_modes.html", tmp_path / "nb")
     assert nb_page["n_images"] >= 1 and nb_page["broken"] == [] and nb_page["remote"] == []
 
