@@ -36,7 +36,8 @@ from __future__ import annotations
 import contextlib
 import copy
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -169,21 +170,49 @@ def fit_coordination_model(
         ``meta`` holds ``history`` (list of ``[epoch, val_rmse_deg]``), ``best_epoch``,
         ``best_val_rmse_deg``, ``n_train_windows``, ``train_seconds`` and the parameters.
     """
-    input_channels = tuple(tuple(c) for c in input_channels)
-    target_channels = tuple(tuple(c) for c in target_channels)
+    net, fitted = fit_network(
+        lambda n_in, n_out: CoordinationLSTM(n_in, hidden_size, num_layers, n_out),
+        train_trials, val_trials, input_channels=input_channels, target_channels=target_channels,
+        window=window, learning_rate=learning_rate, batch_size=batch_size, epochs=epochs, eval_every=eval_every,
+        noise_std=noise_std, weight_decay=weight_decay, seed=seed, device=device, progress=progress,
+        train_stride=train_stride, eval_input_scaling=eval_input_scaling, eval_batch_size=eval_batch_size,
+        num_threads=num_threads,
+    )
+    return ModelArtifact(
+        state_dict={k: v.detach().cpu() for k, v in net.state_dict().items()},
+        config=net.config(), input_channels=fitted.input_channels, target_channels=fitted.target_channels,
+        window=int(window), sampling_rate_hz=_rate_hz(train_trials[0]),
+        input_scaler=fitted.input_scaler, target_scaler=fitted.target_scaler, data_source=data_source,
+        meta={**dict(meta or {}), **fitted.info},
+    )
+
+
+@dataclass
+class Fitted:
+    """What :func:`fit_network` learnt besides the weights: channels, training scalers, history."""
+
+    input_channels: tuple[Channel, ...]
+    target_channels: tuple[Channel, ...]
+    input_scaler: MinMaxScaler
+    target_scaler: MinMaxScaler
+    info: dict[str, Any]
+
+
+def prepare_windows(train_trials: Sequence[pd.DataFrame], val_trials: Sequence[pd.DataFrame], *,
+                    input_channels: Sequence[Channel], target_channels: Sequence[Channel], window: int,
+                    train_stride: int = 1, eval_input_scaling: EvalScaling = "per_trial",
+                    device: str | torch.device = "cpu",
+                    ) -> tuple[WindowedTrials, WindowedTrials | None, MinMaxScaler, MinMaxScaler]:
+    """Training windows (per-trial normalised inputs and targets), validation windows (targets in degrees), scalers."""
     if not train_trials:
         raise ValueError("no training trials")
-    if epochs < 1 or eval_every < 1 or batch_size < 1 or window < 1:
-        raise ValueError("epochs, eval_every, batch_size and window must be >= 1")
-    dev = default_device(device)
-
     x_raw = [trial_array(df, input_channels, name=_trial_name(df, i)) for i, df in enumerate(train_trials)]
     y_raw = [trial_array(df, target_channels, name=_trial_name(df, i)) for i, df in enumerate(train_trials)]
     in_scaler = MinMaxScaler.from_trials(x_raw)
     out_scaler = MinMaxScaler.from_trials(y_raw)
     train = WindowedTrials([MinMaxScaler.fit(x).transform(x) for x in x_raw],
                            [MinMaxScaler.fit(y).transform(y) for y in y_raw],
-                           window=window, stride=train_stride, device=dev)
+                           window=window, stride=train_stride, device=device)
     if len(train) == 0:
         raise ValueError(f"no complete training window of {window} frames")
     val = None
@@ -191,14 +220,52 @@ def fit_coordination_model(
         vx = [normalise_inputs(trial_array(df, input_channels, name=_trial_name(df, i)), in_scaler, eval_input_scaling)
               for i, df in enumerate(val_trials)]
         vy = [trial_array(df, target_channels, name=_trial_name(df, i)) for i, df in enumerate(val_trials)]
-        val = WindowedTrials(vx, vy, window=window, device=dev)  # targets stay in degrees
+        val = WindowedTrials(vx, vy, window=window, device=device)
+    return train, val, in_scaler, out_scaler
+
+
+def fit_network(
+    make_net: Callable[[int, int], nn.Module],
+    train_trials: Sequence[pd.DataFrame],
+    val_trials: Sequence[pd.DataFrame],
+    *,
+    input_channels: Sequence[Channel],
+    target_channels: Sequence[Channel] = TARGET_CHANNELS,
+    window: int = 10,
+    learning_rate: float = 1e-3,
+    batch_size: int = 50_000,
+    epochs: int = 500,
+    eval_every: int = 5,
+    noise_std: float = 0.02,
+    weight_decay: float = 0.0,
+    seed: int = 0,
+    device: str | torch.device | None = None,
+    progress: bool = False,
+    train_stride: int = 1,
+    eval_input_scaling: EvalScaling = "per_trial",
+    eval_batch_size: int = 65_536,
+    num_threads: int | None = None,
+) -> tuple[nn.Module, Fitted]:
+    """The training procedure of :func:`fit_coordination_model` for any network ``make_net(n_inputs, n_outputs)``.
+
+    The network maps (batch, window, n_inputs) to (batch, n_outputs); it is built after seeding.
+    Returns the network holding the best-validation weights (on the CPU, in eval mode) and a :class:`Fitted`.
+    """
+    input_channels = tuple(tuple(c) for c in input_channels)
+    target_channels = tuple(tuple(c) for c in target_channels)
+    if epochs < 1 or eval_every < 1 or batch_size < 1 or window < 1:
+        raise ValueError("epochs, eval_every, batch_size and window must be >= 1")
+    dev = default_device(device)
+    train, val, in_scaler, out_scaler = prepare_windows(
+        train_trials, val_trials, input_channels=input_channels, target_channels=target_channels, window=window,
+        train_stride=train_stride, eval_input_scaling=eval_input_scaling, device=dev)
     span = torch.as_tensor(out_scaler.span, dtype=torch.float32, device=dev)
     lo_t = torch.as_tensor(out_scaler.minimum, dtype=torch.float32, device=dev)
 
     t0 = time.perf_counter()
     with deterministic_torch(seed, num_threads):
         gen = torch.Generator(device=dev).manual_seed(seed)
-        net = CoordinationLSTM(len(input_channels), hidden_size, num_layers, len(target_channels)).to(dev)
+        net = make_net(len(input_channels), len(target_channels)).to(dev)
         opt = torch.optim.Adam(net.parameters(), lr=learning_rate, weight_decay=weight_decay)
         loss_fn = nn.MSELoss()
         history: list[list[float]] = []
@@ -226,21 +293,18 @@ def fit_coordination_model(
                 if rmse < best[0]:
                     best = (rmse, epoch, copy.deepcopy(net.state_dict()))
     seconds = time.perf_counter() - t0
+    net.load_state_dict(best[2])
+    net = net.cpu().eval()
     info = {
-        **dict(meta or {}),
         "history": history, "best_epoch": best[1], "best_val_rmse_deg": float(best[0]),
         "n_train_windows": len(train), "n_val_windows": len(val) if val is not None else 0,
-        "train_seconds": seconds, "device": str(dev),
+        "train_seconds": seconds, "windows_per_s": len(train) * epochs / seconds if seconds > 0 else float("nan"),
+        "device": str(dev),
         "training": {"learning_rate": learning_rate, "batch_size": batch_size, "epochs": epochs,
                      "eval_every": eval_every, "noise_std": noise_std, "weight_decay": weight_decay,
                      "seed": seed, "train_stride": train_stride, "eval_input_scaling": eval_input_scaling},
     }
-    return ModelArtifact(
-        state_dict={k: v.detach().cpu() for k, v in best[2].items()},
-        config=net.config(), input_channels=input_channels, target_channels=target_channels,
-        window=int(window), sampling_rate_hz=_rate_hz(train_trials[0]),
-        input_scaler=in_scaler, target_scaler=out_scaler, data_source=data_source, meta=info,
-    )
+    return net, Fitted(input_channels, target_channels, in_scaler, out_scaler, info)
 
 
 def _rate_hz(df: pd.DataFrame) -> float:
