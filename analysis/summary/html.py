@@ -179,6 +179,8 @@ tr.missing td.agree{background:#fbe3b5}tr.not-run td.agree,tr.na td.agree{backgr
 .gallery{display:flex;flex-wrap:wrap;gap:1rem}.gallery figure{margin:0;width:__W__px}
 .gallery img{width:100%;border:1px solid #ddd}figcaption{font-size:.8rem}pre{background:#f7f7f7;padding:.5rem;overflow:auto}
 .small{font-size:.8rem;color:#555}
+#summary-table td:first-child{font-family:monospace;font-size:.75rem;word-break:break-all;max-width:13rem}
+#summary-table td:last-child{font-size:.75rem;color:#444;max-width:18rem}
 """
 
 
@@ -194,6 +196,23 @@ def _rows_html(rows: Sequence[Row], allowed: Mapping[str, str]) -> str:
         body.append(f"<tr class=\"{cls}\" data-id=\"{_e(r.ref.id)}\">{tds}</tr>")
     return (f"<table id=\"summary-table\"><thead><tr>{head}</tr></thead><tbody>\n" + "\n".join(body)
             + "\n</tbody></table>")
+
+
+def _chapter_counts_html(rows: Sequence[Row]) -> str:
+    chapters: dict[int, list[Row]] = {}
+    for r in rows:
+        chapters.setdefault(r.ref.chapter, []).append(r)
+    head = "<tr><th>chapter</th><th>values</th><th>agree</th><th>differ</th><th>not compared</th><th>missing</th>" \
+           "<th>not run</th><th>data source</th><th>profile</th></tr>"
+    body = []
+    for ch, rs in sorted(chapters.items()):
+        c = counts(rs)
+        src = ", ".join(sorted({r.data_source for r in rs if r.data_source != "-"})) or "-"
+        prof = ", ".join(sorted({r.profile for r in rs if r.profile != "-"})) or "-"
+        body.append(f"<tr><td>{ch}</td><td>{c['n_values']}</td><td>{c['n_agree']}</td><td>{c['n_disagree']}</td>"
+                    f"<td>{c['n_not_applicable']}</td><td>{c['n_missing']}</td><td>{c['n_not_run']}</td>"
+                    f"<td>{_e(src)}</td><td>{_e(prof)}</td></tr>")
+    return f"<table id=\"chapter-table\"><thead>{head}</thead><tbody>{''.join(body)}</tbody></table>"
 
 
 def copy_figures(figures_dir: Path, dest: Path) -> list[tuple[str, str]]:
@@ -272,8 +291,8 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
 
     prov = _provenance(results_dir)
     c = counts(rows)
-    sources = sorted({r.data_source for r in rows if r.data_source != "-"} | {p.get("data_source") for p in prov.values()
-                                                                                if p.get("data_source")})
+    labels = [r.data_source for r in rows if r.data_source != "-"] + [p.get("data_source") or "" for p in prov.values()]
+    sources = sorted({part.strip() for label in labels for part in re.split(r" \+ |; ", label) if part.strip()})
     nb_rows = "".join(
         f"<tr><td><a href=\"html/{_e(n.html)}\">{_e(n.title)}</a></td><td>{_e(n.name)}.ipynb</td><td>{_e(n.stage or '-')}</td>"
         f"<td>{_e(n.profile or '-')}</td><td>{'-' if n.duration_s is None else f'{n.duration_s:.1f}'}</td>"
@@ -312,6 +331,8 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
 {c['n_missing']} missing, {c['n_not_run']} not run. The dissertation's values and the rule for each are in
 <code>analysis/reference/dissertation_values.yaml</code>; this run's values are read from <code>results/*/metrics.json</code>
 (also as <code>reports/summary.md</code>).</p>
+{_chapter_counts_html(rows)}
+<p></p>
 {_rows_html(rows, allowed)}
 <h2 id="notebooks">Chapter notebooks and run times</h2>
 <table id="notebook-table"><thead><tr><th>notebook</th><th>file</th><th>stage</th><th>profile</th><th>run time (s)</th>

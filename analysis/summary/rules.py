@@ -216,9 +216,9 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
             k = rule.k or 2.0
             ok, detail = abs(diff) <= k * ref.sd, f"|diff| = {abs(diff):.3g} vs {k:g} SD = {k * ref.sd:.3g}"
         elif kind == "at_most":
-            ok, detail = run <= target + tol, f"{run:.4g} <= {target + tol:.4g}"
+            ok, detail = run <= target + tol, f"{run:.4g} vs upper bound {target + tol:.4g}"
         elif kind == "at_least":
-            ok, detail = run >= target - tol, f"{run:.4g} >= {target - tol:.4g}"
+            ok, detail = run >= target - tol, f"{run:.4g} vs lower bound {target - tol:.4g}"
         else:
             ok, detail = math.isclose(run, target, abs_tol=1e-9), f"{run:.4g} == {target:g}"
         return Verdict("yes" if ok else "no", run, fmt(run, unit), detail)
