@@ -9,6 +9,9 @@
     writes a value, or (``--require-all``) when a chapter has not run.
 ``python -m analysis.summary table``
     prints the summary table (markdown) without writing anything.
+``python -m analysis.summary diff RESULTS_A RESULTS_B [--rel-tol X]``
+    lists the metrics that differ between two runs' ``results/`` folders and exits 1
+    when any does (two runs with the same parameters should give none).
 """
 
 from __future__ import annotations
@@ -28,10 +31,27 @@ def main(argv: list[str] | None = None) -> int:
     from .table import build_rows, check_allowed, failures, metrics_of, to_markdown
 
     parser = argparse.ArgumentParser(prog="python -m analysis.summary", description=__doc__.split("\n\n")[0])
-    parser.add_argument("command", choices=("build", "check", "table"))
+    parser.add_argument("command", choices=("build", "check", "table", "diff"))
+    parser.add_argument("results", nargs="*", help="diff: two results/ folders")
     parser.add_argument("--profile", default=None, help="parameter profile (default: params.yaml's)")
     parser.add_argument("--require-all", action="store_true", help="check: a chapter that has not run fails")
+    parser.add_argument("--rel-tol", type=float, default=0.0, help="diff: relative tolerance (default: exact)")
     args = parser.parse_args(argv)
+
+    if args.command == "diff":
+        from pathlib import Path
+
+        from .compare import diff_results
+
+        if len(args.results) != 2:
+            parser.error("diff needs two results folders")
+        diffs = diff_results(Path(args.results[0]), Path(args.results[1]), rel_tol=args.rel_tol)
+        for chapter, items in diffs.items():
+            for key, a, b in items:
+                print(f"{chapter}: {key}: {a} != {b}")
+        n = sum(len(v) for v in diffs.values())
+        print(f"{n} value(s) differ in {len(diffs)} chapter(s)" if n else "no value differs", file=sys.stderr)
+        return 1 if n else 0
 
     try:
         profile = args.profile or load_raw().get("profile", "default")

@@ -92,3 +92,20 @@ def test_params_refuse_unknown_ids_and_empty_reasons(results, monkeypatch, capsy
         s, {"allowed_disagreements": {"ch5.nope": "x"}}, profile=profile))
     assert cli.main(["check", "--profile", "default"]) == 2
     assert "unknown reference values ['ch5.nope']" in capsys.readouterr().err
+
+
+def test_diff_command_finds_every_changed_value(tmp_path, capsys):
+    a = write_results(tmp_path / "a")
+    b = write_results(tmp_path / "b")
+    assert cli.main(["diff", str(a), str(b)]) == 0
+    m = chapter_metrics()
+    m["ch6"]["lead_time_s"]["pretrained"]["per_transition"][1] = 2.5
+    m["ch7"]["lag_s"]["hd"] = 0.04 * (1 + 1e-9)
+    write_results(b, m)
+    assert cli.main(["diff", str(a), str(b)]) == 1
+    out = capsys.readouterr().out
+    assert "ch6: metrics.lead_time_s.pretrained.per_transition: [1.2, 2.0, 1.6] != [1.2, 2.5, 1.6]" in out
+    assert "ch7: metrics.lag_s.hd" in out
+    assert cli.main(["diff", str(a), str(b), "--rel-tol", "1e-6"]) == 1  # the lead time still differs
+    (b / "ch3" / "metrics.json").unlink()
+    assert cli.main(["diff", str(a), str(b)]) == 1 and "ch3: <file>" in capsys.readouterr().out
