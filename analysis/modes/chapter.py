@@ -98,7 +98,7 @@ def _truth_reader(index: pd.DataFrame):
         key = (str(subject), str(trial))
         if key not in cache:
             raw = Path(rows[key].raw_path)
-            raw = raw if raw.is_absolute() else paths.OUTPUT_ROOT / raw
+            raw = raw if raw.is_absolute() else paths.PROJECT_ROOT / raw  # the index stores paths relative_to_root
             path = truth_path_for(raw)
             if not path.exists():
                 raise FileNotFoundError(f"{path}: no ground truth for {key} (needed for the manual labels)")

@@ -210,7 +210,8 @@ class ClusterScan:
         for alg in self.algorithms:
             labels = {}
             if alg == "hac":
-                Z = linkage(X, method="ward") if euclid else linkage(squareform(D, checks=False), method="average")
+                # Ward from the (Euclidean) distances already computed: the same tree as linkage(X, "ward")
+                Z = linkage(squareform(D, checks=False), method="ward" if euclid else "average")
                 self.linkage_ = Z
                 leaves = leaves_list(Z)
                 for k in ks:

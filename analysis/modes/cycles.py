@@ -70,14 +70,12 @@ def extract_cycles(dataset: Dataset, segmenter: CycleSegmenter, channel: tuple[s
 
     Examples
     --------
-    >>> from analysis.io.constants import kinematics_columns
     >>> from analysis.io.trial import Trial
     >>> from analysis.io.dataset import Dataset
-    >>> t = np.arange(0, 12, 1 / 60)
-    >>> kin = pd.DataFrame(0.0, index=pd.Index(t, name="time_s"),
-    ...                    columns=kinematics_columns(["jLeftKnee", "jRightKnee"]))
-    >>> kin[("jLeftKnee", "Sagittal")] = 30 - 30 * np.cos(2 * np.pi * t / 1.2)
-    >>> kin[("jRightKnee", "Sagittal")] = 30 - 30 * np.cos(2 * np.pi * (t / 1.2 + 0.5))
+    >>> t = pd.Index(np.arange(0, 12, 1 / 60), name="time_s")
+    >>> knee = lambda shift: 30 - 30 * np.cos(2 * np.pi * (t.to_numpy() / 1.2 + shift))
+    >>> kin = pd.DataFrame({("jLeftKnee", "Sagittal"): knee(0.0), ("jRightKnee", "Sagittal"): knee(0.5)}, index=t)
+    >>> kin.columns.names = ["joint", "plane"]
     >>> class One(Dataset):
     ...     def create_index(self):
     ...         return pd.DataFrame({"source": ["s"], "subject": ["A"], "activity": ["walk"], "trial": ["1"]})

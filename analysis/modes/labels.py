@@ -110,16 +110,49 @@ def _fail(path, column: str, expected: str, found) -> DataFormatError:
     return DataFormatError(path, f"column {column!r}", expected, str(found))
 
 
+def _select(df: pd.DataFrame, columns: tuple[str, ...], path) -> pd.DataFrame:
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise DataFormatError(path, "columns", f"columns {list(columns)}", f"{missing} missing")
+    return df.loc[:, list(columns)].reset_index(drop=True).copy()
+
+
+def _finite_floats(out: pd.DataFrame, columns, path, expected: str) -> None:
+    for col in columns:
+        values = pd.to_numeric(out[col], errors="coerce")
+        if values.isna().any() or not np.isfinite(values).all():
+            raise _fail(path, col, expected, "missing or non-finite values")
+        out[col] = values.astype("float64")
+
+
+def _check_modes(out: pd.DataFrame, path) -> None:
+    bad = sorted(m for m in set(out[MODE]) if not is_mode_name(m))
+    if bad:
+        raise _fail(path, MODE, f"values in {list(MODE_NAMES)} or 'mode_<k>'", bad)
+
+
+def _write(out: pd.DataFrame, path: str | os.PathLike) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        out.to_parquet(tmp, index=False)
+    return path
+
+
+def _read(path: str | os.PathLike, what: str) -> tuple[pd.DataFrame, Path]:
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no {what}; run the modes stage (dvc repro modes) first")
+    return pd.read_parquet(path), path
+
+
 def validate_cycle_labels(df: pd.DataFrame, path: str | os.PathLike = "<table>") -> pd.DataFrame:
     """Check a cycle-label table against the contract and return it with canonical dtypes and column order.
 
     Raises :class:`~analysis.io.errors.DataFormatError` naming ``path`` and
     the offending column.
     """
-    missing = [c for c in LABEL_COLUMNS if c not in df.columns]
-    if missing:
-        raise DataFormatError(path, "columns", f"columns {list(LABEL_COLUMNS)}", f"{missing} missing")
-    out = df.loc[:, list(LABEL_COLUMNS)].reset_index(drop=True).copy()
+    out = _select(df, LABEL_COLUMNS, path)
     for col in _STR_COLUMNS:
         if out[col].isna().any():
             raise _fail(path, col, "no missing values", f"{int(out[col].isna().sum())} missing")
@@ -129,11 +162,7 @@ def validate_cycle_labels(df: pd.DataFrame, path: str | os.PathLike = "<table>")
         if values.isna().any() or not np.all(np.equal(np.mod(values, 1), 0)) or (values < 0).any():
             raise _fail(path, col, "non-negative integers", out[col][values.isna() | (values < 0)].head(3).tolist())
         out[col] = values.astype("int64")
-    for col in (START_S, END_S):
-        values = pd.to_numeric(out[col], errors="coerce")
-        if values.isna().any() or not np.isfinite(values).all():
-            raise _fail(path, col, "finite seconds", "missing or non-finite values")
-        out[col] = values.astype("float64")
+    _finite_floats(out, (START_S, END_S), path, "finite seconds")
     if (out[END_S] <= out[START_S]).any():
         raise _fail(path, END_S, f"{END_S} > {START_S}", f"{int((out[END_S] <= out[START_S]).sum())} cycle(s) not")
     bad = sorted(set(out[SPLIT]) - set(SPLITS))
@@ -142,9 +171,7 @@ def validate_cycle_labels(df: pd.DataFrame, path: str | os.PathLike = "<table>")
     bad = sorted(set(out[MANUAL_LABEL]) - set(MODE_NAMES))
     if bad:
         raise _fail(path, MANUAL_LABEL, f"values in {list(MODE_NAMES)}", bad)
-    bad = sorted(m for m in set(out[MODE]) if not is_mode_name(m))
-    if bad:
-        raise _fail(path, MODE, f"values in {list(MODE_NAMES)} or 'mode_<k>'", bad)
+    _check_modes(out, path)
     per_cluster = out.groupby(CLUSTER)[MODE].nunique()
     if (per_cluster > 1).any():
         raise _fail(path, MODE, "one mode name per cluster", f"cluster(s) {per_cluster[per_cluster > 1].index.tolist()}")
@@ -156,12 +183,7 @@ def validate_cycle_labels(df: pd.DataFrame, path: str | os.PathLike = "<table>")
 
 def write_cycle_labels(df: pd.DataFrame, path: str | os.PathLike = GAIT_CYCLE_LABELS_FILE) -> Path:
     """Validate ``df`` and write it to ``path`` (parquet) atomically; returns the path."""
-    out = validate_cycle_labels(df)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        out.to_parquet(tmp, index=False)
-    return path
+    return _write(validate_cycle_labels(df), path)
 
 
 def read_cycle_labels(path: str | os.PathLike = GAIT_CYCLE_LABELS_FILE) -> pd.DataFrame:
@@ -171,27 +193,15 @@ def read_cycle_labels(path: str | os.PathLike = GAIT_CYCLE_LABELS_FILE) -> pd.Da
     stage) and :class:`~analysis.io.errors.DataFormatError` when it breaks the
     contract.
     """
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"{path}: no gait-cycle labels; run the modes stage (dvc repro modes) first")
-    return validate_cycle_labels(pd.read_parquet(path), path)
+    return validate_cycle_labels(*_read(path, "gait-cycle labels"))
 
 
 def validate_mode_patterns(df: pd.DataFrame, path: str | os.PathLike = "<table>") -> pd.DataFrame:
     """Check a reference-pattern table (mode, percent 0..100, mean/p25/p75 in degrees)."""
-    missing = [c for c in PATTERN_COLUMNS if c not in df.columns]
-    if missing:
-        raise DataFormatError(path, "columns", f"columns {list(PATTERN_COLUMNS)}", f"{missing} missing")
-    out = df.loc[:, list(PATTERN_COLUMNS)].reset_index(drop=True).copy()
+    out = _select(df, PATTERN_COLUMNS, path)
     out[MODE] = out[MODE].astype(str)
-    bad = sorted(m for m in set(out[MODE]) if not is_mode_name(m))
-    if bad:
-        raise _fail(path, MODE, f"values in {list(MODE_NAMES)} or 'mode_<k>'", bad)
-    for col in (PERCENT, MEAN_DEG, P25_DEG, P75_DEG):
-        values = pd.to_numeric(out[col], errors="coerce")
-        if values.isna().any() or not np.isfinite(values).all():
-            raise _fail(path, col, "finite numbers", "missing or non-finite values")
-        out[col] = values.astype("float64")
+    _check_modes(out, path)
+    _finite_floats(out, (PERCENT, MEAN_DEG, P25_DEG, P75_DEG), path, "finite numbers")
     if ((out[PERCENT] < 0) | (out[PERCENT] > 100)).any():
         raise _fail(path, PERCENT, "values in [0, 100]", "values outside")
     if (out[P25_DEG] > out[P75_DEG]).any():
@@ -201,20 +211,12 @@ def validate_mode_patterns(df: pd.DataFrame, path: str | os.PathLike = "<table>"
 
 def write_mode_patterns(df: pd.DataFrame, path: str | os.PathLike = GAIT_CYCLE_MODES_FILE) -> Path:
     """Validate and write the reference patterns atomically; returns the path."""
-    out = validate_mode_patterns(df)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        out.to_parquet(tmp, index=False)
-    return path
+    return _write(validate_mode_patterns(df), path)
 
 
 def read_mode_patterns(path: str | os.PathLike = GAIT_CYCLE_MODES_FILE) -> pd.DataFrame:
     """Read and validate the per-mode reference patterns."""
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"{path}: no mode patterns; run the modes stage (dvc repro modes) first")
-    return validate_mode_patterns(pd.read_parquet(path), path)
+    return validate_mode_patterns(*_read(path, "mode patterns"))
 
 
 def mode_patterns(cycles: np.ndarray, modes: np.ndarray) -> pd.DataFrame:

@@ -54,8 +54,9 @@ def test_scan_recovers_well_separated_groups_and_prefers_their_number():
         sse = [scan.sse_[alg][k] for k in range(1, 7)]
         assert sse[0] > sse[1] > sse[2]
     # HAC clusters are numbered from the dendrogram's left: the first leaf belongs to cluster 0
-    from scipy.cluster.hierarchy import leaves_list
+    from scipy.cluster.hierarchy import leaves_list, linkage
 
+    np.testing.assert_allclose(scan.linkage_, linkage(X, method="ward"))  # Ward from the distance matrix
     assert scan.labels_["hac"][3][leaves_list(scan.linkage_)[0]] == 0
     # k-medoids clusters by decreasing size
     sizes = np.bincount(scan.labels_["kmedoids"][4])
