@@ -1,0 +1,159 @@
+"""Figures of Chapter 6; each function returns a matplotlib figure (the notebook saves it under ``figures/ch6``)."""
+
+from __future__ import annotations
+
+import string
+
+import numpy as np
+import pandas as pd
+
+from ..plotting import new_figure
+from .labels import CLASS_NAMES, MANUAL, TIME
+from .study import MODELS, ROLE, TRIAL, VisionResults
+
+__all__ = ["MODEL_TITLES", "plot_accuracy_over_seeds", "plot_confusions", "plot_example_frames",
+           "plot_lead_times", "plot_timelines"]
+
+MODEL_TITLES = {"pretrained": "transfer learning (ImageNet weights)", "random_init": "random initialisation"}
+_LEVEL = {c: i for i, c in enumerate(CLASS_NAMES)}
+_PRETTY = {"flat": "flat ground", "stair_ascent": "stair ascent", "stair_descent": "stair descent"}
+
+
+def transition_letters(n: int) -> list[str]:
+    """``a, b, ..., z, aa, ab, ...``: the names of Table 6.2's transitions.
+
+    Examples
+    --------
+    >>> transition_letters(3), transition_letters(28)[-2:]
+    (['a', 'b', 'c'], ['ab', 'ac'])
+    """
+    letters = string.ascii_lowercase
+    return [letters[i] if i < 26 else letters[i // 26 - 1] + letters[i % 26 + 1] for i in range(n)]
+
+
+def _level(labels, classes) -> np.ndarray:
+    order = {c: i for i, c in enumerate(classes)}
+    return np.array([order.get(x, np.nan) for x in labels], dtype=float)
+
+
+def plot_timelines(res: VisionResults):
+    """Fig 6.4: actual (manual) and predicted (filtered) mode over time for the unseen subject, both models,
+    transitions marked with their letter and lead time."""
+    pred = res.predictions[res.predictions[ROLE] == "test"]
+    trial = pred[TRIAL].iloc[0]
+    pred = pred[pred[TRIAL] == trial]
+    fig, axes = new_figure(len(MODELS), 1, aspect=0.55, sharex=True)
+    t = pred[TIME].to_numpy()
+    classes = res.classes
+    for ax, model in zip(np.atleast_1d(axes), MODELS, strict=True):
+        ax.step(t, _level(pred[MANUAL], classes), where="post", color="0.2", lw=1.6, label="actual (manual label)")
+        ax.step(t, _level(pred[f"filtered_{model}"], classes) + 0.08, where="post", color="#D55E00", lw=1.0,
+                label="vision (majority-filtered)")
+        tab = res.lead_tables[model]
+        tab = tab[np.isclose(tab["time_s"].to_numpy()[:, None], t[None, :]).any(axis=1)] if len(tab) else tab
+        for letter, r in zip(transition_letters(len(tab)), tab.itertuples(), strict=True):
+            ax.axvline(r.time_s, color="0.6", lw=0.6, ls=":")
+            y = len(classes) - 0.45
+            if r.missed:
+                ax.text(r.time_s, y, f"{letter}\nmissed", fontsize=6, ha="center", va="bottom", color="#CC0000")
+            else:
+                ax.annotate("", xy=(r.vision_switch_s, y), xytext=(r.time_s, y),
+                            arrowprops={"arrowstyle": "->", "color": "#0072B2", "lw": 0.8})
+                ax.text(r.time_s, y + 0.05, f"{letter} {r.lead_s:+.1f}s", fontsize=6, ha="center", va="bottom")
+        ax.set_yticks(range(len(classes)), [_PRETTY.get(c, c) for c in classes])
+        ax.set_ylim(-0.4, len(classes) + 0.3)
+        ax.set_title(f"{MODEL_TITLES[model]}: subject {pred['subject'].iloc[0]}", fontsize=9)
+    np.atleast_1d(axes)[0].legend(loc="upper left", fontsize=7, ncol=2)
+    np.atleast_1d(axes)[-1].set_xlabel("time on the kinematics clock (s)")
+    return fig
+
+
+def plot_confusions(res: VisionResults, *, role: str = "test"):
+    """Row-normalised confusion matrices (percent of each actual class) of both models; counts in brackets."""
+    fig, axes = new_figure(1, len(MODELS), aspect=0.45)
+    key = f"{role}_overall"
+    for ax, model in zip(np.atleast_1d(axes), MODELS, strict=True):
+        conf = res.summaries[model][key]["confusion"]
+        counts = conf.to_numpy().astype(float)
+        pct = 100 * counts / np.maximum(counts.sum(axis=1, keepdims=True), 1)
+        ax.imshow(pct, vmin=0, vmax=100, cmap="Greens")
+        for (i, j), v in np.ndenumerate(pct):
+            ax.text(j, i, f"{v:.1f}%\n({int(counts[i, j])})", ha="center", va="center", fontsize=6.5,
+                    color="white" if v > 60 else "black")
+        names = [_PRETTY.get(c, c) for c in conf.columns]
+        ax.set_xticks(range(len(names)), names, rotation=25, ha="right")
+        ax.set_yticks(range(len(names)), names)
+        ax.set_xlabel("predicted")
+        ax.set_ylabel("actual (manual label)")
+        acc = res.summaries[model][key]["accuracy"]
+        ax.set_title(f"{MODEL_TITLES[model]}\naccuracy {100 * acc:.1f}%", fontsize=8)
+    return fig
+
+
+def plot_example_frames(res: VisionResults, images: dict[str, list[tuple[np.ndarray, str, str]]]):
+    """Example test frames per actual class with the pretrained model's prediction (green: right, red: wrong).
+
+    ``images``: class -> list of ``(image, actual, predicted)``.
+    """
+    n_cols = max((len(v) for v in images.values()), default=1)
+    rows = [c for c in res.classes if images.get(c)]
+    fig, axes = new_figure(len(rows), n_cols, aspect=0.25 * len(rows) * 4 / max(n_cols, 1) * 0.75, squeeze=False)
+    for r, cls in enumerate(rows):
+        for c in range(n_cols):
+            ax = axes[r, c]
+            ax.axis("off")
+            if c < len(images[cls]):
+                img, actual, predicted = images[cls][c]
+                ax.imshow(img)
+                ax.set_title(f"actual {_PRETTY.get(actual, actual)}\npredicted {_PRETTY.get(predicted, predicted)}",
+                             fontsize=6.5, color="#007A3D" if actual == predicted else "#CC0000")
+    return fig
+
+
+def plot_lead_times(res: VisionResults):
+    """Lead time per transition of the unseen subject, both models side by side (missed: a cross at zero)."""
+    tabs = {m: res.lead_tables[m] for m in MODELS}
+    n = max(len(t) for t in tabs.values())
+    fig, ax = new_figure(aspect=0.4)
+    x = np.arange(n)
+    width = 0.38
+    colours = {"pretrained": "#0072B2", "random_init": "#E69F00"}
+    for k, model in enumerate(MODELS):
+        tab = tabs[model]
+        lead = tab["lead_s"].to_numpy(float)
+        ax.bar(x[: len(tab)] + (k - 0.5) * width, np.nan_to_num(lead), width, color=colours[model],
+               label=f"{MODEL_TITLES[model]} (mean {np.nanmean(lead) if np.isfinite(lead).any() else np.nan:.2f} s)")
+        miss = tab["missed"].to_numpy(bool)
+        ax.plot(x[: len(tab)][miss] + (k - 0.5) * width, np.zeros(miss.sum()), "x", color="#CC0000", ms=5)
+    ref = tabs[MODELS[0]]
+    ax.set_xticks(x, [f"{a}\n{_short(r.from_mode)}>{_short(r.to_mode)}"
+                      for a, r in zip(transition_letters(n), ref.itertuples(), strict=False)], fontsize=6.5)
+    ax.axhline(0, color="0.3", lw=0.6)
+    ax.set_ylabel("lead time (s)\n(+: vision first)")
+    ax.legend(fontsize=7, loc="upper right")
+    return fig
+
+
+def _short(mode: str) -> str:
+    return {"flat": "F", "stair_ascent": "SA", "stair_descent": "SD"}.get(mode, mode)
+
+
+def plot_accuracy_over_seeds(per_seed: pd.DataFrame):
+    """Overall, steady-state and new-building accuracy of both models, one dot per seed, bar = mean."""
+    measures = [("overall_accuracy", "overall\n(test subject)"), ("steady_state_accuracy", "steady state\n(test subject)"),
+                ("new_building_accuracy", "overall\n(new building)")]
+    fig, ax = new_figure(aspect=0.4, width_in=4.5)
+    colours = {"pretrained": "#0072B2", "random_init": "#E69F00"}
+    for k, model in enumerate(MODELS):
+        d = per_seed[per_seed["model"] == model]
+        for j, (col, _) in enumerate(measures):
+            xpos = j + (k - 0.5) * 0.38
+            ax.bar(xpos, 100 * d[col].mean(), 0.36, color=colours[model], alpha=0.6,
+                   label=MODEL_TITLES[model] if j == 0 else None)
+            ax.plot(np.full(len(d), xpos), 100 * d[col], "o", color=colours[model], ms=3)
+    ax.set_xticks(range(len(measures)), [m[1] for m in measures], fontsize=7)
+    ax.set_ylabel("accuracy (%)")
+    lo = 100 * float(per_seed[[m[0] for m in measures]].min().min())
+    ax.set_ylim(max(0.0, lo - 10), 100)
+    ax.legend(fontsize=7, loc="lower left")
+    return fig

@@ -1,0 +1,80 @@
+"""A miniature terrain cohort (kinematics, ground truth, head-camera video, cycle labels) for the vision tests.
+
+Four subjects walk 30 s: flat, stairs up, flat, stairs down. Their camera shows
+the terrain 1 s ahead as a colour (flat grey, ascent red, descent blue) plus
+noise, so a classifier can learn it and vision leads the kinematic labels.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.io.constants import kinematics_columns
+from analysis.io.interim import write_trial_parquet
+from analysis.io.pupil import write_pupil_recording
+from analysis.io.trial import Trial
+from analysis.vision.labels import SYNC_FILE
+
+SUBJECTS = ("A1", "A2", "A3", "A4")
+DURATION_S = 30.0
+SEGMENTS = ((0.0, "flat_corridor"), (10.0, "stair_ascent"), (16.0, "landing"), (24.0, "stair_descent"))
+COLOURS = {"flat": (120, 120, 120), "stair_ascent": (200, 40, 40), "stair_descent": (40, 40, 200)}
+CLASS_OF = {"flat_corridor": "flat", "landing": "flat", "stair_ascent": "stair_ascent", "stair_descent": "stair_descent"}
+CAMERA_OFFSET_S = 0.3
+LOOK_AHEAD_S = 1.0
+
+
+def terrain_at(t: np.ndarray) -> np.ndarray:
+    starts = np.array([s for s, _ in SEGMENTS])
+    names = np.array([n for _, n in SEGMENTS], dtype=object)
+    return names[np.clip(np.searchsorted(starts, t, side="right") - 1, 0, None)]
+
+
+def cycles_for(subject: str, split: str) -> pd.DataFrame:
+    starts = np.arange(0.5, DURATION_S - 1.0, 1.0)
+    rows = []
+    for k, s in enumerate(starts):
+        mid = np.linspace(s, s + 1.0, 11)
+        labels = pd.Series([CLASS_OF[x] for x in terrain_at(mid)]).mode()[0]
+        rows.append({"source": "mini", "subject": subject, "activity": "route", "trial": "1", "cycle": k,
+                     "start_s": float(s), "end_s": float(s + 1.0), "mode": labels, "split": split,
+                     "manual_label": labels})
+    df = pd.DataFrame(rows)
+    df["cluster"] = df["mode"].map({"flat": 0, "stair_ascent": 1, "stair_descent": 2}).astype(int)
+    return df
+
+
+@pytest.fixture(scope="session")
+def mini_cohort(tmp_path_factory) -> dict:
+    root = tmp_path_factory.mktemp("mini_cohort")
+    rng = np.random.default_rng(0)
+    index_rows, cycles = [], []
+    splits = dict(zip(SUBJECTS, ("train", "train", "test", "new_building"), strict=True))
+    for subject in SUBJECTS:
+        t = np.arange(int(DURATION_S * 60)) / 60.0
+        kin = pd.DataFrame(rng.normal(0, 1, (t.size, 3)), index=pd.Index(t, name="time_s"),
+                           columns=kinematics_columns(["jRightKnee"]))
+        trial = Trial(subject, "route", "1", 60.0, kin, data_source="synthetic cohort")
+        interim = root / "interim" / "mini" / subject / "route" / "1.parquet"
+        write_trial_parquet(trial, interim)
+        raw = root / "raw" / "lab" / subject / "route" / "1"
+        raw.mkdir(parents=True)
+        pd.DataFrame({"terrain": terrain_at(t)}, index=pd.Index(t, name="time_s")).to_parquet(raw / "truth.parquet")
+        video_t = np.arange(-CAMERA_OFFSET_S, DURATION_S + 0.5, 0.2)
+        seen = [CLASS_OF[x] for x in terrain_at(video_t + LOOK_AHEAD_S)]
+        frames = [np.clip(np.array(COLOURS[c], float) + rng.normal(0, 25, (48, 64, 3)), 0, 255).astype(np.uint8)
+                  for c in seen]
+        folder = root / "pupil" / subject / "route" / "1"
+        write_pupil_recording(folder, frames, 1000.0 + CAMERA_OFFSET_S + video_t, start_time_system_s=1.7e9,
+                              start_time_synced_s=1000.0, fps_hint=5, codec="mpeg4")
+        (folder / SYNC_FILE).write_text(json.dumps({"camera_start_offset_s": CAMERA_OFFSET_S}))
+        index_rows.append({"source": "mini", "subject": subject, "activity": "route", "trial": "1",
+                           "interim_path": f"mini/{subject}/route/1.parquet",
+                           "raw_path": f"raw/lab/{subject}/route/1"})
+        cycles.append(cycles_for(subject, splits[subject]))
+    return {"root": root, "index": pd.DataFrame(index_rows), "cycles": pd.concat(cycles, ignore_index=True),
+            "interim_root": root / "interim", "video_root": root / "pupil", "splits": splits}
