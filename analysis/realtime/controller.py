@@ -235,10 +235,11 @@ class Controller:
         for a, c in zip(self.actuators, cmd, strict=True):
             a.set_output_position(float(np.deg2rad(c)))
         t_cmd = self.perf()
+        issued_s = now_s + (t_cmd - t_tick)  # when the command went out, on the controller's clock
         n = len(self.joint_names)
         for frame, good, pred, t0 in self._pending:
             r = self._row
-            r[:8] = (frame.sample, frame.source_time_s, frame.arrival_s, now_s, now_s - frame.arrival_s,
+            r[:8] = (frame.sample, frame.source_time_s, frame.arrival_s, issued_s, issued_s - frame.arrival_s,
                      1000.0 * (t_cmd - t0), float(good), float(self.safety.fault))
             r[8:8 + n] = pred
             r[8 + n:8 + 2 * n] = cmd
