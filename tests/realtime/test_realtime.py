@@ -342,3 +342,57 @@ def test_cli_in_process_replay(tmp_path):
                  "--profile", "smoke"]) == 0
     assert len(pd.read_parquet(tmp_path / "l.parquet")) == 60
     assert Path(tmp_path / "l.parquet").stat().st_size > 0
+
+
+# -- data: formats for replay, and the subject split -------------------------------------------------
+def _trial(subject: str, activity: str, n: int, seed: int):
+    from analysis.io.trial import Trial
+
+    kin = pd.DataFrame(_walk(n, seed).reshape(n, -1), index=pd.Index(np.arange(n) / 60.0, name="time_s"),
+                       columns=kinematics_columns())
+    return Trial(subject, activity, "1", 60.0, kin, data_source="synthetic cohort")
+
+
+def test_replay_reads_mvnx_and_interim_parquet_alike(tmp_path):
+    from analysis.io.interim import write_trial_parquet
+    from analysis.io.mvnx import write_mvnx
+    from analysis.realtime.sources import load_frames
+
+    tr = _trial("S1", "walk", 30, 0)
+    a = load_frames(write_mvnx(tr, tmp_path / "t.mvnx"))
+    b = load_frames(write_trial_parquet(tr, tmp_path / "t.parquet"))
+    assert a[0].shape == b[0].shape == (30, 22, 3) and a[2] == b[2] == 60.0
+    np.testing.assert_allclose(a[0], b[0], atol=1e-3)
+    with pytest.raises(ValueError, match="t.txt"):
+        load_frames(tmp_path / "t.txt")
+
+
+def test_training_split_never_contains_the_test_subject(tmp_path, monkeypatch):
+    from analysis import params, paths
+    from analysis.io.interim import interim_trial_path, write_trial_parquet
+    from analysis.realtime import experiments as ex
+
+    rows = []
+    for source in ("hd", "rt"):
+        for k, (subject, activity) in enumerate([("C001", "corridor_walking"), ("C002", "corridor_walking"),
+                                                  ("C003", "stairs"), ("C004", "corridor_walking"),
+                                                  ("U001", "treadmill"), ("U001", "corridor_walking")]):
+            path = interim_trial_path(tmp_path, source, subject, activity, "1")
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_trial_parquet(_trial(subject, activity, 120, k), path)
+            rows.append({"source": source, "subject": subject, "activity": activity, "trial": "1", "status": "ok",
+                         "interim_path": path.relative_to(tmp_path).as_posix()})
+    index = pd.DataFrame(rows)
+    for source, part in index.groupby("source"):
+        part.to_csv(tmp_path / source / "index.csv", index=False)
+    monkeypatch.setattr(paths, "INTERIM_DIR", tmp_path)
+    values = params.stage_parameters("realtime", profile="smoke")["realtime"]
+    values.update(hd_source="hd", realtime_source="rt", replay_s=1.0)
+    values["training"].update(max_train_trials=None, n_val_trials=1)
+    p = params.validate_section("realtime", values, profile="smoke")
+    train, val, idx = ex.training_trials(p)
+    assert "U001" not in set(idx["subject"])                        # the unseen subject's other trial too
+    assert set(idx["activity"]) == {"corridor_walking"} and len(train) == 2 and len(val) == 1
+    assert list(idx["role"]) == ["train", "train", "val"]
+    live = ex.load_live_input(p)
+    assert live.realtime.shape == (60, 22, 3) and len(live.actual_knee_deg) == 60
