@@ -71,6 +71,20 @@ def make_cycles(n: int, seed: int = 0) -> tuple[np.ndarray, str]:
     return out, what
 
 
+class _Timer:
+    """Wall and CPU seconds of a block (the machine is shared: CPU time is the steadier number)."""
+
+    def __enter__(self):
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+        return self
+
+    def __exit__(self, *exc):
+        self.wall_s, self.cpu_s = time.perf_counter() - self.wall, time.process_time() - self.cpu
+
+    def report(self) -> dict:
+        return {"wall_s": round(self.wall_s, 3), "cpu_s": round(self.cpu_s, 3)}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=6766, help="cycles to cluster (the dissertation: 6766)")
@@ -84,29 +98,32 @@ def main(argv: list[str] | None = None) -> int:
     X, what = make_cycles(args.n, args.seed)
     out: dict = {"n_cycles": args.n, "n_points": X.shape[1], "cycles_from": what}
 
-    t = time.perf_counter()
-    D = distance_matrix(X)
-    out["euclidean_distance_matrix_s"] = time.perf_counter() - t
-    t = time.perf_counter()
     from scipy.cluster.hierarchy import linkage
+    from scipy.spatial.distance import squareform
 
-    linkage(X, method="ward")
-    out["ward_linkage_s"] = time.perf_counter() - t
-    t = time.perf_counter()
-    scan = ClusterScan(k_values=range(2, args.k_max + 1), seed=args.seed).fit(X, distances=D)
-    out["cluster_scan_s"] = time.perf_counter() - t  # HAC + k-medoids + SSE + silhouettes for every K
-    out["cluster_scan_with_distances_s"] = out["cluster_scan_s"] + out["euclidean_distance_matrix_s"]
+    with _Timer() as t:
+        D = distance_matrix(X)
+    out["euclidean_distance_matrix"] = t.report()
+    with _Timer() as t:
+        linkage(squareform(D, checks=False), method="ward")
+    out["ward_linkage"] = t.report()
+    with _Timer() as t:  # HAC + k-medoids + SSE + silhouettes for every K
+        scan = ClusterScan(k_values=range(2, args.k_max + 1), seed=args.seed).fit(X, distances=D)
+    out["cluster_scan"] = t.report()
+    with _Timer() as t:
+        ClusterScan(k_values=range(2, args.k_max + 1), algorithms=["kmedoids"], seed=args.seed).fit(X, distances=D)
+    out["kmedoids_only_scan"] = t.report()
     out["best_k_r_ratio_hac"] = scan.best_k("r_ratio", "hac")
     del D
 
     window = args.window or None
     n_dtw = args.n if args.dtw_full else min(args.dtw_n, args.n)
-    t = time.perf_counter()
-    dtw_distance_matrix(X[:n_dtw], window=window)
-    dt = time.perf_counter() - t
+    with _Timer() as t:
+        dtw_distance_matrix(X[:n_dtw], window=window)
+    dt = t.cpu_s
     pairs = n_dtw * (n_dtw - 1) / 2
-    out["dtw"] = {"n_cycles": n_dtw, "window": window, "matrix_s": dt, "us_per_pair": dt / pairs * 1e6,
-                  "extrapolated_full_matrix_s": dt / pairs * args.n * (args.n - 1) / 2,
+    out["dtw"] = {"n_cycles": n_dtw, "window": window, "matrix": t.report(), "cpu_us_per_pair": dt / pairs * 1e6,
+                  "extrapolated_full_matrix_cpu_s": dt / pairs * args.n * (args.n - 1) / 2,
                   "full_matrix_mib": args.n**2 * 8 / 2**20}
     out["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps(out, indent=1))

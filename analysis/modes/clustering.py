@@ -219,8 +219,9 @@ class ClusterScan:
             else:
                 import kmedoids
 
+                D32 = D.astype(np.float32)  # FasterPAM is about 1.5x faster on float32 distances
                 for k in ks:
-                    res = kmedoids.fasterpam(D, k, max_iter=self.kmedoids_max_iter, init="random",
+                    res = kmedoids.fasterpam(D32, k, max_iter=self.kmedoids_max_iter, init="random",
                                              random_state=self.seed, n_cpu=1)
                     lab = np.asarray(res.labels, dtype=int)
                     by_size = np.argsort(-np.bincount(lab, minlength=k), kind="stable")
