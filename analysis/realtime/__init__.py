@@ -1,0 +1,19 @@
+"""Chapter 7: the real-time Coordinated Movement controller.
+
+==============================================  ============================================================
+module                                          what
+==============================================  ============================================================
+:mod:`analysis.realtime.mxtp`                   Xsens MVN ``MXTP20`` joint-angle datagrams: encode, parse, validate
+:mod:`analysis.realtime.sources`                live input (UDP), replay (any :mod:`analysis.io` format), replay sender
+:mod:`analysis.realtime.predictor`              ring buffer + training scalers + LSTM, one frame at a time
+:mod:`analysis.realtime.safety`                 range-of-motion clamp, rate limit, watchdog (hold, fault, recover)
+:mod:`analysis.realtime.actuator`               simulated OSL knee / ankle behind ``opensourceleg``'s ``ActuatorBase``
+:mod:`analysis.realtime.controller`             the control loop, frame log (parquet), clean shutdown
+:mod:`analysis.realtime.evaluation`             RMSE, cross-correlation lag, latency summary, noise augmentation, fault injection
+:mod:`analysis.realtime.experiments`            the notebook's experiments (``notebooks/07_realtime.ipynb``)
+:mod:`analysis.realtime.config`                 params section -> controller configuration
+==============================================  ============================================================
+
+Command line: ``python -m analysis.realtime run ...`` and ``python -m analysis.realtime send ...``
+(see :mod:`analysis.realtime.__main__` and ``docs/realtime.md``).
+"""
