@@ -4,8 +4,9 @@
 - :mod:`analysis.summary.rules`: the agreement rule of each value.
 - :mod:`analysis.summary.table`: the summary table (``reports/summary.md``) and the check.
 - :mod:`analysis.summary.html`: ``reports/index.html`` and the rendered notebooks.
+- :mod:`analysis.summary.compare`: the values that differ between two runs (determinism).
 
-Command line: ``python -m analysis.summary build | check | table`` (see ``__main__``).
+Command line: ``python -m analysis.summary build | check | table | diff`` (see ``__main__``).
 """
 
 from __future__ import annotations

@@ -36,7 +36,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--profile", default=None, help="parameter profile (default: params.yaml's)")
     parser.add_argument("--require-all", action="store_true", help="check: a chapter that has not run fails")
     parser.add_argument("--rel-tol", type=float, default=0.0, help="diff: relative tolerance (default: exact)")
-    args = parser.parse_args(argv)
+    parser.add_argument("--known", action="store_true",
+                        help="diff: leave out the metrics params.yaml lists as nondeterministic (summary.nondeterministic)")
+    args = parser.parse_intermixed_args(argv)
 
     if args.command == "diff":
         from pathlib import Path
@@ -45,7 +47,15 @@ def main(argv: list[str] | None = None) -> int:
 
         if len(args.results) != 2:
             parser.error("diff needs two results folders")
-        diffs = diff_results(Path(args.results[0]), Path(args.results[1]), rel_tol=args.rel_tol)
+        known = None
+        if args.known:
+            try:
+                known = validate_section("summary", None, profile=args.profile or load_raw().get("profile", "default")
+                                         ).nondeterministic
+            except ParameterError as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 2
+        diffs = diff_results(Path(args.results[0]), Path(args.results[1]), rel_tol=args.rel_tol, known=known)
         for chapter, items in diffs.items():
             for key, a, b in items:
                 print(f"{chapter}: {key}: {a} != {b}")
@@ -86,7 +96,8 @@ def main(argv: list[str] | None = None) -> int:
     rev = git_revision()
     index = build_report(rows, reports_dir=paths.REPORTS_DIR, figures_dir=paths.FIGURES_DIR,
                          results_dir=paths.RESULTS_DIR, profile=profile, packages=p.software_packages,
-                         git_revision=rev, allowed=allowed, hide_code=p.hide_code, thumb_width_px=p.thumb_width_px)
+                         git_revision=rev, allowed=allowed, hide_code=p.hide_code, thumb_width_px=p.thumb_width_px,
+                         nondeterministic=p.nondeterministic)
     sources = sorted({r.data_source for r in rows if r.data_source != "-"})
     write_metrics("summary", metrics_of(rows), data_source="; ".join(sources) or "no chapter results yet",
                   profile=profile, parameters=p.model_dump())

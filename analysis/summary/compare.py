@@ -15,6 +15,7 @@ Examples
 
 from __future__ import annotations
 
+import fnmatch
 import json
 import math
 from collections.abc import Mapping
@@ -55,10 +56,26 @@ def diff_values(a: Any, b: Any, *, rel_tol: float = 0.0) -> list[tuple[str, Any,
     return out
 
 
-def diff_results(results_a: Path, results_b: Path, *, rel_tol: float = 0.0) -> dict[str, list[tuple[str, Any, Any]]]:
+def is_known(chapter: str, key: str, known: Mapping[str, str] | None) -> bool:
+    """Whether ``<chapter>.<key>`` (a key of metrics.json without its ``metrics.`` prefix) is a known
+    nondeterministic metric: it matches a pattern (``*`` wildcards) or lies below one.
+
+    Examples
+    --------
+    >>> known = {"ch5.timings_s": "wall clock", "ch5.dtw.*.total_s": "wall clock"}
+    >>> [is_known("ch5", k, known) for k in ("timings_s.total", "dtw.dtw.total_s", "dtw.dtw.r_ratio", "chosen_k")]
+    [True, True, False, False]
+    """
+    name = f"{chapter}.{key}"
+    return any(fnmatch.fnmatchcase(name, pat) or fnmatch.fnmatchcase(name, pat + ".*") for pat in (known or {}))
+
+
+def diff_results(results_a: Path, results_b: Path, *, rel_tol: float = 0.0,
+                 known: Mapping[str, str] | None = None) -> dict[str, list[tuple[str, Any, Any]]]:
     """Per chapter (a folder with ``metrics.json`` in either tree), the values that differ.
 
-    A chapter present in only one tree is reported as one difference ``("<file>", ...)``.
+    A chapter present in only one tree is reported as one difference ``("<file>", ...)``. Metrics
+    matching ``known`` (``summary.nondeterministic``: pattern -> reason) are left out.
     """
     chapters = sorted({p.parent.name for root in (results_a, results_b) for p in Path(root).glob("*/metrics.json")})
     out = {}
@@ -68,6 +85,7 @@ def diff_results(results_a: Path, results_b: Path, *, rel_tol: float = 0.0) -> d
             out[ch] = [("<file>", str(pa) if pa.is_file() else ABSENT, str(pb) if pb.is_file() else ABSENT)]
             continue
         d = diff_values(json.loads(pa.read_text()), json.loads(pb.read_text()), rel_tol=rel_tol)
+        d = [x for x in d if not is_known(ch, x[0].removeprefix("metrics."), known)]
         if d:
             out[ch] = d
     return out

@@ -244,6 +244,7 @@ def _provenance(results_dir: Path) -> dict[str, dict]:
 def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, results_dir: Path, profile: str,
                  packages: Sequence[str], git_revision: str | None, allowed: Mapping[str, str] | None = None,
                  hide_code: bool = False, thumb_width_px: int = 360,
+                 nondeterministic: Mapping[str, str] | None = None,
                  dvc_file: Path = PROJECT_ROOT / "dvc.yaml") -> Path:
     """Write ``reports/index.html`` and ``reports/html/`` (rebuilt whole, then swapped in).
 
@@ -265,6 +266,8 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
         Render the notebooks without their code.
     thumb_width_px
         Width of a figure in the gallery.
+    nondeterministic
+        Metrics that differ between runs with the same parameters -> why (listed in the report).
 
     Returns
     -------
@@ -314,6 +317,10 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
     profiles_seen = sorted({p.get("profile") for p in prov.values() if p.get("profile")})
     mixed = (f"<p><strong>Warning:</strong> chapters ran on different profiles: {_e(', '.join(profiles_seen))}.</p>"
              if len(profiles_seen) > 1 else "")
+    nd_rows = "".join(f"<tr><td><code>{_e(k)}</code></td><td>{_e(v)}</td></tr>" for k, v in (nondeterministic or {}).items())
+    determinism = (f"<table id=\"nondeterministic-table\"><thead><tr><th>metrics (chapter.key)</th><th>why they differ "
+                   f"between runs</th></tr></thead><tbody>{nd_rows}</tbody></table>" if nd_rows else
+                   "<p>No metric is listed as nondeterministic.</p>")
     versions = software_versions(packages)
     ver_html = "".join(f"<tr><td>{_e(k)}</td><td>{_e(v)}</td></tr>" for k, v in versions.items())
     built = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
@@ -342,6 +349,11 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
 {gallery}
 <h2 id="parameters">Parameters and profile of each chapter</h2>
 {params_html}
+<h2 id="determinism">Determinism</h2>
+<p>Every stochastic step is seeded from <code>params.yaml</code>: two runs with the same parameters give the same
+metrics (<code>dvc metrics diff</code>, or <code>python -m analysis.summary diff --known A/results B/results</code>),
+except these, which measure time on this machine:</p>
+{determinism}
 <h2 id="software">Software</h2>
 <table id="software-table"><tbody>{ver_html}</tbody></table>
 </body></html>

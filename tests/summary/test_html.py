@@ -47,7 +47,7 @@ def test_index_has_every_section_and_one_row_per_value(report):
     index, rows = report
     page = index.read_text()
     assert len(re.findall(r"<tr class=\"[\w-]+\" data-id=", page)) == len(load_reference_values()) == len(rows)
-    for anchor in ("summary", "notebooks", "gallery", "parameters", "software"):
+    for anchor in ("summary", "notebooks", "gallery", "parameters", "determinism", "software"):
         assert f'id="{anchor}"' in page
     assert 'id="git-revision">abc123<' in page and 'id="profile">smoke<' in page
     assert "synthetic cohort" in page and "no (known: a documented reason)" in page

@@ -109,3 +109,23 @@ def test_diff_command_finds_every_changed_value(tmp_path, capsys):
     assert cli.main(["diff", str(a), str(b), "--rel-tol", "1e-6"]) == 1  # the lead time still differs
     (b / "ch3" / "metrics.json").unlink()
     assert cli.main(["diff", str(a), str(b)]) == 1 and "ch3: <file>" in capsys.readouterr().out
+
+
+def test_diff_known_leaves_out_the_listed_nondeterministic_metrics(tmp_path, capsys):
+    a = write_results(tmp_path / "a")
+    m = chapter_metrics()
+    m["ch5"]["timings_s"] = {"total": 3.0}
+    m["ch7"]["latency_ms"] = {"p50": 0.2}
+    write_results(tmp_path / "b", m)
+    from analysis.summary.compare import diff_results
+
+    known = validate_section("summary", None, profile="default").nondeterministic
+    assert "ch5.timings_s" in known and all(reason.strip() for reason in known.values())
+    assert {c: [k for k, _, _ in d] for c, d in diff_results(a, tmp_path / "b").items()} == {
+        "ch5": ["metrics.timings_s.total"], "ch7": ["metrics.latency_ms.p50"]}
+    assert diff_results(a, tmp_path / "b", known=known) == {}
+    assert cli.main(["diff", "--known", str(a), str(tmp_path / "b")]) == 0
+    m["ch5"]["chosen_k"] = 4
+    write_results(tmp_path / "b", m)
+    assert cli.main(["diff", "--known", str(a), str(tmp_path / "b")]) == 1
+    assert "ch5: metrics.chosen_k: 3 != 4" in capsys.readouterr().out
