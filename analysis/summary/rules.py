@@ -7,7 +7,8 @@ the chapter's metrics and returns a :class:`Verdict` whose ``agrees`` is
 ``"yes"`` / ``"no"``
     the rule was applied;
 ``"n/a"``
-    the value is for reference only (``info``), or is compared on other profiles only;
+    the value is for reference only (``info``), is compared on other profiles only, or the chapter
+    skipped it (an entry ``{"skipped": reason}``, e.g. a test with too few repeats on the smoke profile);
 ``"missing"``
     the chapter ran but its metrics lack the value (a broken hand-over: ``check`` fails);
 ``"not run"``
@@ -75,6 +76,16 @@ class _Missing(Exception):
     """The metric is absent or not a number."""
 
 
+class _Skipped(Exception):
+    """The chapter wrote the entry but skipped its computation (``{"skipped": reason}``, e.g. too few repeats)."""
+
+
+def _check_skipped(path: str, found: Sequence[tuple[tuple[str, ...], Any]]) -> None:
+    reasons = sorted({str(v["skipped"]) for _, v in found if isinstance(v, Mapping) and "skipped" in v})
+    if reasons:
+        raise _Skipped(f"{path}: skipped by the chapter ({'; '.join(reasons)})")
+
+
 def fmt(x: float | None, unit: str = "") -> str:
     """A number with 4 significant digits and its unit (``"-"`` for None).
 
@@ -103,6 +114,7 @@ def _numbers(ref: ReferenceValue, metrics: Mapping[str, Any], paths: Sequence[st
     path, found = resolve_first(metrics, paths)
     if path is None:
         raise _Missing(f"none of {list(paths)} in results/{spec.chapter}/metrics.json")
+    _check_skipped(path, found)
     nums = [(b, as_number(v, spec.field)) for b, v in found]
     bad = [".".join(b) or path for b, n in nums if n is None]
     if bad:
@@ -123,6 +135,7 @@ def _raw(ref: ReferenceValue, metrics: Mapping[str, Any]) -> tuple[list, str]:
     path, found = resolve_first(metrics, ref.metric.path)
     if path is None:
         raise _Missing(f"none of {ref.metric.path} in results/{ref.metric.chapter}/metrics.json")
+    _check_skipped(path, found)
     return found, path
 
 
@@ -307,6 +320,8 @@ def evaluate(ref: ReferenceValue, chapter: ChapterResult | None) -> Verdict:
                                           f"(this run: {chapter.profile})")
     try:
         return _apply(ref, chapter.metrics)
+    except _Skipped as exc:
+        return Verdict("n/a", None, "skipped", str(exc))
     except _Missing as exc:
         return Verdict("missing", None, "missing", str(exc))
 

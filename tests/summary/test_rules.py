@@ -126,3 +126,12 @@ def test_status_not_run_missing_profiles_and_info():
     v = evaluate(info, run({"n": 1200}))
     assert v.agrees == "n/a" and v.run_text == "1200"
     assert evaluate(info, run({})).run_text == "-"
+
+
+def test_a_skipped_computation_is_not_applicable_not_missing():
+    tost = ref("equivalent", kind="equivalent", path="t.flat")
+    v = evaluate(tost, run({"t": {"flat": {"skipped": "fewer than 2 repeats"}}}))
+    assert v.agrees == "n/a" and "fewer than 2 repeats" in v.detail
+    many = ref(0.5, kind="at_most", path="t.*", metric_extra={"field": ["mean_diff"], "reduce": "absmax"})
+    assert agrees(many, {"t": {"flat": {"mean_diff": 0.1}, "champ": {"skipped": "x"}}}) == "n/a"
+    assert agrees(many, {"t": {"flat": {"mean_diff": 0.1}, "champ": {"mean_diff": -0.7}}}) == "no"
