@@ -108,7 +108,8 @@ def _truth_reader(index: pd.DataFrame):
     return truth_of
 
 
-def _segmentation_summary(cs: CycleSet, truth_of, reference_side: str = "left") -> dict:
+def _segmentation_summary(cs: CycleSet, truth_of, reference_side: str) -> dict:
+    """Peaks of the reference joint against the heel strikes of the same side (``left`` / ``right``)."""
     per = {}
     for (subject, trial), peaks in cs.peak_times_s.items():
         truth = truth_of(subject, trial)
@@ -138,7 +139,8 @@ def run_modes(P, *, interim_root: Path | None = None, progress: bool | None = No
     cs = extract_cycles(ds, make_segmenter(P), tuple(P.channel), progress=progress)
     truth_of = _truth_reader(index)
     cs = attach_manual_labels(cs, truth_of, P.label_map)
-    segmentation = _segmentation_summary(cs, truth_of)
+    side = "left" if "Left" in P.cycle_reference[0] else "right"
+    segmentation = _segmentation_summary(cs, truth_of, side)
     timings["segmentation"] = time.perf_counter() - t0
 
     roles = subject_roles(index["subject"].astype(str), test_subject=P.test_subject,
