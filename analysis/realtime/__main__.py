@@ -71,6 +71,10 @@ def _cmd_run(args) -> int:
 
     p, _ = _load_params(args.profile)
     torch.set_num_threads(p.torch_threads)
+    if args.log:  # the OSL library's own log file goes beside the frame log
+        from .actuator import route_osl_logs
+
+        route_osl_logs(args.log.parent, f"{args.log.stem}.osl")
     artifact = load_artifact(args.model or model_path(p))
     cfg = controller_config(p)
     controller = Controller.from_artifact(artifact, config=cfg)

@@ -36,6 +36,9 @@ Examples
 from __future__ import annotations
 
 import math
+import os
+import tempfile
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -53,6 +56,27 @@ SIM_MOTOR_CONSTANTS = MOTOR_CONSTANTS(
     MOTOR_COUNT_PER_REV=16384, NM_PER_AMP=0.1133, NM_PER_RAD_TO_K=1e-4, NM_S_PER_RAD_TO_B=1e-5,
     MAX_CASE_TEMPERATURE=80.0, MAX_WINDING_TEMPERATURE=110.0,
 )
+
+
+def route_osl_logs(log_dir: str | Path, file_name: str | None = None) -> Path:
+    """Send ``opensourceleg``'s own log file to ``log_dir`` (returns the file's path).
+
+    The library's global ``LOGGER`` opens ``logger_<time>.log`` in the *working directory* on its first
+    debug message (the base class logs one for each control mode a simulated joint does not implement).
+    The study never writes into the working directory, so importing this module routes those files to
+    ``<tmp>/prosthesis-study-osl``; the controller routes them next to its frame log.
+    """
+    from opensourceleg.logging.logger import Logger
+
+    log_dir = Path(log_dir)
+    log_dir.mkdir(parents=True, exist_ok=True)
+    name = file_name or f"osl_{os.getpid()}"
+    logger = Logger(log_path=str(log_dir), file_name=name)  # the library's singleton, reconfigured
+    logger.set_file_name(name)  # the singleton applies a new log_path only after naming the file: name it again
+    return Path(logger.file_path)
+
+
+route_osl_logs(Path(tempfile.gettempdir()) / "prosthesis-study-osl")
 
 
 def _noop(_: Any) -> None:

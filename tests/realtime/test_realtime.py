@@ -396,3 +396,16 @@ def test_training_split_never_contains_the_test_subject(tmp_path, monkeypatch):
     assert list(idx["role"]) == ["train", "train", "val"]
     live = ex.load_live_input(p)
     assert live.realtime.shape == (60, 22, 3) and len(live.actual_knee_deg) == 60
+
+
+def test_the_osl_library_log_never_lands_in_the_working_directory(tmp_path, monkeypatch):
+    from analysis.realtime import actuator
+
+    monkeypatch.chdir(tmp_path)
+    path = actuator.route_osl_logs(tmp_path / "logs", "probe")
+    from opensourceleg.logging.logger import LOGGER
+
+    LOGGER.debug("probe message")
+    assert path == tmp_path / "logs" / "probe.log" and path.is_file()
+    assert not list(tmp_path.glob("logger_*.log"))
+    actuator.route_osl_logs(actuator.Path(actuator.tempfile.gettempdir()) / "prosthesis-study-osl")
