@@ -1,0 +1,120 @@
+"""Training throughput and peak memory of the coordination LSTM (``make bench``).
+
+Compares :func:`analysis.coordination.training.fit_coordination_model` (windows gathered on demand from
+one copy of the frames) with a plain PyTorch loop over pre-built window tensors (the windows materialised,
+L copies of every frame) for the same windows, batch size, network and epochs. Each variant runs in its own
+process so that its peak resident memory (``ru_maxrss``) is its own. Uses the default profile's training
+parameters on the ingested HD cohort (all subjects but the unseen U001), or a synthetic stand-in when the
+data are absent. Prints one line per variant and the ratio; the target is ours >= plain and peak < 8 GiB.
+
+Usage: ``python benchmarks/bench_coordination.py [--epochs N] [--profile default]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+
+
+def _cohort_frames():
+    import numpy as np
+    import pandas as pd
+
+    from analysis import paths
+    from analysis.io.constants import JOINTS, kinematics_columns
+
+    try:
+        from analysis.coordination.experiments import load_cohort
+
+        c = load_cohort(paths.INTERIM_DIR, "synthetic_coordination_hd", exclude_subjects=["U001"])
+        return c.frames, "synthetic cohort (ingested HD)"
+    except (FileNotFoundError, ValueError):
+        rng = np.random.default_rng(0)
+        t = np.arange(60 * 180) / 60
+        frames = [pd.DataFrame(20 * np.sin(2 * np.pi * t[:, None] + rng.uniform(0, 6, len(JOINTS) * 3)),
+                               index=t, columns=kinematics_columns(JOINTS)) for _ in range(14)]
+        return frames, "synthetic stand-in (no ingested data)"
+
+
+def run_variant(which: str, profile: str, epochs: int) -> dict:
+    import torch
+    from torch import nn
+
+    from analysis import params
+    from analysis.coordination.model import INPUT_SETS, CoordinationLSTM
+    from analysis.coordination.training import fit_coordination_model, prepare_windows
+
+    tr = params.stage_parameters("coordination", profile=profile)["coordination"]["training"]
+    frames, source = _cohort_frames()
+    channels = INPUT_SETS["full_body"]
+    kw = dict(window=tr["window"], train_stride=tr["train_stride"])
+    if which == "ours":
+        t0 = time.perf_counter()
+        art = fit_coordination_model(frames, [], input_channels=channels, hidden_size=tr["hidden_size"],
+                                     num_layers=tr["num_layers"], learning_rate=tr["learning_rate"],
+                                     batch_size=tr["batch_size"], epochs=epochs, eval_every=epochs,
+                                     noise_std=tr["noise_std"], seed=0, device=tr["device"], **kw)
+        seconds = time.perf_counter() - t0
+        n = art.meta["n_train_windows"]
+        seconds = art.meta["train_seconds"]
+    else:
+        from analysis.coordination.model import TARGET_CHANNELS
+
+        train, _, _, _ = prepare_windows(frames, [], input_channels=channels, target_channels=TARGET_CHANNELS,
+                                         device="cpu", **kw)
+        x, y = train.batch(torch.arange(len(train)))  # materialised: (n, L, C) and (n, 2)
+        x, y = x.clone(), y.clone()
+        del train
+        dev = torch.device(tr["device"] or ("cuda" if torch.cuda.is_available() else "cpu"))
+        x, y = x.to(dev), y.to(dev)
+        n = len(x)
+        torch.manual_seed(0)
+        net = CoordinationLSTM(len(channels), tr["hidden_size"], tr["num_layers"], 2).to(dev)
+        opt = torch.optim.Adam(net.parameters(), lr=tr["learning_rate"])
+        loss_fn = nn.MSELoss()
+        bs = tr["batch_size"]
+        t0 = time.perf_counter()
+        for _ in range(epochs):
+            order = torch.randperm(n, device=dev)
+            for lo in range(0, n, bs):
+                idx = order[lo:lo + bs]
+                xb = x[idx] + tr["noise_std"] * torch.randn_like(x[idx])
+                opt.zero_grad(set_to_none=True)
+                loss = loss_fn(net(xb), y[idx])
+                loss.backward()
+                opt.step()
+        seconds = time.perf_counter() - t0
+    peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return {"variant": which, "windows": n, "epochs": epochs, "batch_size": tr["batch_size"], "seconds": seconds,
+            "windows_per_s": n * epochs / seconds, "peak_rss_mib": peak_mib, "data": source,
+            "threads": torch.get_num_threads()}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--profile", default="default")
+    ap.add_argument("--epochs", type=int, default=2)
+    ap.add_argument("--variant", choices=["ours", "plain"], help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.variant:
+        print(json.dumps(run_variant(args.variant, args.profile, args.epochs)))
+        return
+    results = {}
+    for v in ("ours", "plain"):
+        out = subprocess.run([sys.executable, __file__, "--variant", v, "--profile", args.profile,
+                              "--epochs", str(args.epochs)], capture_output=True, text=True, check=True)
+        r = json.loads(out.stdout.strip().splitlines()[-1])
+        results[v] = r
+        print(f"{v:5s}: {r['windows_per_s']:9.0f} windows/s  ({r['windows']} windows x {r['epochs']} epochs, "
+              f"batch {r['batch_size']}, {r['seconds']:.1f} s, {r['threads']} threads)  peak RSS {r['peak_rss_mib']:.0f} MiB")
+    ratio = results["ours"]["windows_per_s"] / results["plain"]["windows_per_s"]
+    print(f"throughput ours / plain = {ratio:.2f} (target >= 1; timings on a shared machine vary by ~10-20 %)")
+    print(f"peak memory ours {results['ours']['peak_rss_mib'] / 1024:.2f} GiB (target < 8 GiB); data: {results['ours']['data']}")
+
+
+if __name__ == "__main__":
+    main()
