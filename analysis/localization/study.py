@@ -1,0 +1,303 @@
+"""Chapter 3 end to end: read the course, label, run both classifiers, aggregate, test, anticipate.
+
+:func:`run_study` is what the notebook calls: it returns a :class:`StudyResult`
+with the per-trial table, the matched transitions, the per-subject means, the
+nested condition summaries (``summary[measure][classifier][map][speed]``), the
+statistics and the anticipation results. Results are averaged per subject
+first (the dissertation's protocol); condition means are means over subjects,
+SDs are over all trials of the condition (the dissertation's error bars).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .. import stats
+from .cnn import TimeHistoryClassifier, region_targets
+from .data import MAPS, SPEEDS, load_course
+from .protocol import (
+    CLASSES,
+    PreparedTrial,
+    evaluate_labels,
+    instantaneous_predictions,
+    localisation_rmse_m,
+    make_folds,
+    prepare_trial,
+    run_cnn,
+    trial_table,
+)
+
+__all__ = ["CLASSIFIERS", "DISSERTATION", "StudyResult", "anticipation_summary", "anticipation_table",
+           "condition_summary", "dissertation_comparison", "localisation_rmse_m", "posthoc_table", "run_study", "statistics",
+           "statistics_table", "subject_means"]
+
+#: The two region classifiers, in report order.
+CLASSIFIERS: tuple[str, ...] = ("instantaneous", "cnn")
+MEASURES: tuple[str, ...] = ("rca_percent", "temporal_error_s")
+
+
+def subject_means(trials: pd.DataFrame) -> pd.DataFrame:
+    """Per classifier, subject, map and speed: mean RMSE, RCA and temporal error; max error; summed counts."""
+    g = trials.groupby(["classifier", "subject", "map", "speed"], sort=False)
+    out = g.agg(rmse_m=("rmse_m", "mean"), rca_percent=("rca_percent", "mean"),
+                temporal_error_s=("temporal_error_s", "mean"), max_temporal_error_s=("max_temporal_error_s", "max"),
+                n_true_transitions=("n_true_transitions", "sum"), n_missed=("n_missed", "sum"),
+                n_spurious=("n_spurious", "sum"), n_trials=("key", "nunique"))
+    return out.reset_index()
+
+
+def _nest(series: pd.Series, levels: Sequence[str]) -> dict:
+    out: dict = {}
+    for idx, v in series.items():
+        idx = idx if isinstance(idx, tuple) else (idx,)
+        d = out
+        for k in idx[:-1]:
+            d = d.setdefault(str(k), {})
+        d[str(idx[-1])] = None if pd.isna(v) else float(v) if not isinstance(v, (int, np.integer)) else int(v)
+    return out
+
+
+def condition_summary(trials: pd.DataFrame) -> dict[str, Any]:
+    """The metrics of ``metrics.json``: nested ``[classifier][map][speed]`` (RMSE: ``[map][speed]``)."""
+    sm = subject_means(trials)
+    keys = ["classifier", "map", "speed"]
+    over_subj = sm.groupby(keys)
+    over_trials = trials.groupby(keys)
+    one = sm[sm["classifier"] == sm["classifier"].iloc[0]]
+    inst = trials[trials["classifier"] == trials["classifier"].iloc[0]]
+    return {
+        "localization_rmse_m": _nest(one.groupby(["map", "speed"])["rmse_m"].mean(), ["map", "speed"]),
+        "localization_rmse_sd_m": _nest(inst.groupby(["map", "speed"])["rmse_m"].std(), ["map", "speed"]),
+        "rca_percent": _nest(over_subj["rca_percent"].mean(), keys),
+        "rca_sd_percent": _nest(over_trials["rca_percent"].std(), keys),
+        "temporal_error_s": _nest(over_subj["temporal_error_s"].mean(), keys),
+        "temporal_error_sd_s": _nest(over_trials["temporal_error_s"].std(), keys),
+        "max_temporal_error_s": _nest(over_subj["max_temporal_error_s"].max(), keys),
+        "missed_transitions": _nest(over_subj["n_missed"].sum(), keys),
+        "spurious_transitions": _nest(over_subj["n_spurious"].sum(), keys),
+        "true_transitions": _nest(over_subj["n_true_transitions"].sum(), keys),
+    }
+
+
+def _safe(fn, *args, **kwargs) -> dict[str, Any]:
+    try:
+        return fn(*args, **kwargs)
+    except (ValueError, ZeroDivisionError, KeyError) as err:
+        return {"skipped": str(err)}
+
+
+def statistics(trials: pd.DataFrame, *, min_subjects: int = 3) -> dict[str, Any]:
+    """RM ANOVA (map x speed) of RMSE and of each classifier's RCA and temporal error, Holm-corrected paired
+    post-hoc tests over maps and speeds, and CNN-vs-instantaneous paired t-tests per map and speed.
+
+    Tests need ``min_subjects`` subjects; otherwise each entry says why it was skipped.
+    """
+    sm = subject_means(trials)
+    n = int(sm["subject"].nunique())
+    if n < min_subjects:
+        reason = f"{n} subject(s); the tests need at least {min_subjects}"
+        return {"n_subjects": n, "skipped": reason}
+    out: dict[str, Any] = {"n_subjects": n, "anova": {}, "posthoc": {}, "classifier_comparison": {}}
+    dvs = [("rmse_m", CLASSIFIERS[0], "localization_rmse_m")] + [
+        (m, c, f"{m}/{c}") for m in MEASURES for c in CLASSIFIERS]
+    for dv, clf, name in dvs:
+        d = sm[sm["classifier"] == clf].dropna(subset=[dv])
+        out["anova"][name] = _safe(stats.rm_anova_twoway, d, dv, ["map", "speed"], "subject")
+        post = {}
+        for factor in ("map", "speed"):
+            avg = d.groupby(["subject", factor], as_index=False)[dv].mean()
+            res = _safe(stats.pairwise_paired, avg, dv, factor, "subject")
+            post[factor] = res.to_dict("records") if isinstance(res, pd.DataFrame) else res
+        out["posthoc"][name] = post
+    for dv in MEASURES:
+        wide = sm.pivot_table(index=["map", "speed", "subject"], columns="classifier", values=dv)
+        comp: dict[str, dict] = {}
+        for (mp, sp), g in wide.groupby(level=[0, 1]):
+            g = g.dropna()
+            comp.setdefault(str(mp), {})[str(sp)] = _safe(stats.paired_ttest, g["cnn"].to_numpy(),
+                                                          g["instantaneous"].to_numpy())
+        out["classifier_comparison"][dv] = comp
+    return out
+
+
+def anticipation_table(trials: Sequence[PreparedTrial], predictions: Mapping[str, np.ndarray], horizon_s: float, *,
+                       max_lag_s: float, alias: Mapping[str, str] | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per-trial measures of an anticipatory classifier (trained to predict the region ``horizon_s`` ahead).
+
+    Returns ``(trials, transitions)``. Per trial: ``rca_future_percent`` (vs its own target, the region
+    ``horizon_s`` ahead), ``rca_percent`` (vs the current region), matches, misses and spurious
+    announcements (``false_per_min``), and the lead times of the matched transitions
+    (``mean_lead_s``, ``min_lead_s``; lead = true time - announcement time, positive = early).
+    """
+    rows, trans = [], []
+    for p in trials:
+        future = region_targets(p.times_s, p.truth_full_times_s, p.truth_full_labels, horizon_s)
+        labels = predictions[p.key]
+        res, m = evaluate_labels(p, labels, max_lag_s=max_lag_s, alias=alias, lead_s=horizon_s)
+        rca_future = float(100.0 * np.mean(np.asarray(labels) == future))
+        lead = m.matched["lead_s"]
+        ident = {"subject": p.rec.subject, "map": p.rec.map, "speed": p.rec.speed, "key": p.key}
+        rows.append({**ident, "horizon_s": horizon_s, "rca_future_percent": rca_future,
+                     "rca_percent": res["rca_percent"], "n_true_transitions": res["n_true_transitions"],
+                     "n_matched": res["n_matched"], "n_missed": res["n_missed"], "n_spurious": res["n_spurious"],
+                     "false_per_min": res["n_spurious"] / (res["duration_s"] / 60.0),
+                     "mean_lead_s": float(lead.mean()) if len(lead) else np.nan,
+                     "min_lead_s": float(lead.min()) if len(lead) else np.nan,
+                     "n_early": int((lead > 0).sum())})
+        trans.append(m.matched.assign(horizon_s=horizon_s, **ident))
+    trans = [t for t in trans if len(t)]
+    return pd.DataFrame(rows), pd.concat(trans, ignore_index=True) if trans else pd.DataFrame()
+
+
+def anticipation_summary(table: pd.DataFrame, transitions: pd.DataFrame) -> dict[str, Any]:
+    """Per horizon: mean over subjects of the per-subject means; lead-time quantiles over all matched transitions."""
+    out = {}
+    for h, g in table.groupby("horizon_s"):
+        per_subj = g.groupby("subject")[["rca_future_percent", "rca_percent", "false_per_min", "mean_lead_s"]].mean()
+        lead = transitions.loc[transitions["horizon_s"] == h, "lead_s"].to_numpy(float)
+        n_true = int(g["n_true_transitions"].sum())
+        out[f"{h:g}"] = {
+            "horizon_s": float(h),
+            **{k: float(v) for k, v in per_subj.mean().items()},
+            "lead_median_s": float(np.median(lead)) if lead.size else None,
+            "lead_p10_s": float(np.percentile(lead, 10)) if lead.size else None,
+            "announced_early_percent": float(100.0 * (lead > 0).sum() / n_true) if n_true else None,
+            "missed_percent": float(100.0 * g["n_missed"].sum() / n_true) if n_true else None,
+            "n_true_transitions": n_true,
+            "n_false_announcements": int(g["n_spurious"].sum()),
+        }
+    return out
+
+
+@dataclass
+class StudyResult:
+    """Everything the chapter reports (see the module docstring)."""
+
+    trials: pd.DataFrame
+    transitions: pd.DataFrame
+    subject_means: pd.DataFrame
+    summary: dict[str, Any]
+    statistics: dict[str, Any]
+    anticipation: pd.DataFrame
+    anticipation_transitions: pd.DataFrame
+    anticipation_summary: dict[str, Any]
+    prepared: list[PreparedTrial] = field(repr=False)
+    predictions: dict[str, dict[str, np.ndarray]] = field(repr=False)
+    n_folds: int = 0
+
+
+def _classifier_factory(P, seed_offset: int):
+    cnn = P.cnn
+
+    def make(i: int) -> TimeHistoryClassifier:
+        return TimeHistoryClassifier(CLASSES, window=P.window, channels=tuple(cnn.channels), kernel_size=cnn.kernel_size,
+                                     hidden_size=cnn.hidden_size, dropout=cnn.dropout, epochs=cnn.epochs,
+                                     batch_size=cnn.batch_size, learning_rate=cnn.learning_rate,
+                                     weight_decay=cnn.weight_decay, seed=P.seed + seed_offset + i,
+                                     device=cnn.device, n_threads=P.n_threads)
+    return make
+
+
+def run_study(P, course_dir) -> StudyResult:
+    """Run the chapter with the validated ``localization`` parameters ``P`` on the course folder ``course_dir``."""
+    recs = load_course(course_dir, source=P.source, estimate_topic=P.estimate_topic, truth_topic=P.truth_topic,
+                       max_gap_s=P.max_gap_s, subjects=P.subjects, progress=P.progress)
+    unknown_maps = sorted({r.map for r in recs} - set(MAPS.values()))
+    if unknown_maps:
+        raise ValueError(f"maps {unknown_maps} are not among {tuple(MAPS.values())}")
+    prepared = [prepare_trial(r, window=P.window, truth_use_z=P.truth_use_z, device_height_m=P.device_height_m,
+                              z_tol_m=P.z_tol_m) for r in recs]
+    folds = make_folds(prepared, scheme=P.split, n_folds=P.n_folds, seed=P.seed)
+    alias = dict(P.transition_alias)
+    preds = {"instantaneous": instantaneous_predictions(prepared),
+             "cnn": run_cnn(prepared, folds, _classifier_factory(P, 0), train_stride=P.train_stride,
+                            progress=P.progress, desc="CNN folds")}
+    trials, transitions = trial_table(prepared, preds, max_lag_s=P.match_max_lag_s, alias=alias)
+    ant_rows, ant_trans = [], []
+    for k, h in enumerate(P.anticipation_horizons_s):
+        ap = run_cnn(prepared, folds, _classifier_factory(P, 1000 * (k + 1)), horizon_s=h, train_stride=P.train_stride,
+                     progress=P.progress,
+                     desc=f"anticipatory CNN folds ({h:g} s)")
+        preds[f"anticipatory_{h:g}s"] = ap
+        t, tr = anticipation_table(prepared, ap, h, max_lag_s=P.match_max_lag_s, alias=alias)
+        ant_rows.append(t)
+        ant_trans.append(tr)
+    ant = pd.concat(ant_rows, ignore_index=True) if ant_rows else pd.DataFrame()
+    ant_tr = pd.concat(ant_trans, ignore_index=True) if ant_trans else pd.DataFrame()
+    return StudyResult(trials, transitions, subject_means(trials), condition_summary(trials),
+                       statistics(trials, min_subjects=P.min_subjects_for_tests), ant, ant_tr,
+                       anticipation_summary(ant, ant_tr) if len(ant) else {}, prepared, preds, len(folds))
+
+
+SPEED_ORDER = SPEEDS
+MAP_ORDER = tuple(MAPS.values())
+
+
+#: Values the dissertation reports for Chapter 3 (section 3.5 and the caption of Fig 3.4).
+DISSERTATION = {
+    "cnn_rca_percent": 96.0,          # "near perfect (96%) region classification accuracy"
+    "cnn_max_delay_s": 0.110,         # "all the transitions detected ... within 110 milliseconds" (fast speed)
+    "rmse_map8_fast_m": 0.11,         # Fig 3.4: "the average for this speed and mapping condition was 0.11m"
+}
+
+
+def dissertation_comparison(summary: Mapping[str, Any]) -> pd.DataFrame:
+    """The reported values next to this run's: CNN RCA (best map, mean over speeds, and its range over the
+    conditions), the CNN's largest temporal error at the fast speed, and the MAP8/fast localisation error."""
+    rca = summary["rca_percent"]["cnn"]
+    by_map = {m: np.nanmean([v for v in d.values() if v is not None]) for m, d in rca.items()}
+    all_rca = [v for d in rca.values() for v in d.values() if v is not None]
+    fast_max = [d.get("fast") for d in summary["max_temporal_error_s"]["cnn"].values() if d.get("fast") is not None]
+    rmse = summary["localization_rmse_m"].get("MAP8", {}).get("fast")
+    best = max(by_map, key=by_map.get) if by_map else None
+    nan = float("nan")
+    rows = [
+        {"quantity": f"CNN region classification accuracy (%), best map ({best}), mean of speeds",
+         "dissertation": DISSERTATION["cnn_rca_percent"], "this study": by_map.get(best, nan) if best else nan},
+        {"quantity": "CNN region classification accuracy (%), lowest condition", "dissertation": nan,
+         "this study": min(all_rca) if all_rca else nan},
+        {"quantity": "CNN largest temporal error of a detected transition, fast speed (ms)",
+         "dissertation": 1000 * DISSERTATION["cnn_max_delay_s"], "this study": 1000 * max(fast_max) if fast_max else nan},
+        {"quantity": "localisation error, MAP8, fast (m)", "dissertation": DISSERTATION["rmse_map8_fast_m"],
+         "this study": nan if rmse is None else rmse},
+    ]
+    return pd.DataFrame(rows)
+
+
+def statistics_table(stat: Mapping[str, Any]) -> pd.DataFrame:
+    """The ANOVA effects and the classifier comparisons of :func:`statistics` as one tidy table."""
+    rows = []
+    for dv, res in stat.get("anova", {}).items():
+        for effect in ("map", "speed", "map * speed"):
+            r = res.get(effect)
+            if r:
+                rows.append({"measure": dv, "test": f"RM ANOVA: {effect}", "statistic": r["F"],
+                             "dof": f"{r['dof_between']}, {r['dof_within']}", "p": r["p"], "effect size": r["eta2"],
+                             "effect": "partial eta2"})
+            elif "skipped" in res:
+                rows.append({"measure": dv, "test": f"RM ANOVA: {effect}", "note": res["skipped"]})
+    for dv, by_map in stat.get("classifier_comparison", {}).items():
+        for mp, by_speed in by_map.items():
+            for sp, r in by_speed.items():
+                if "t" in r:
+                    rows.append({"measure": dv, "test": f"CNN - instantaneous, {mp}, {sp}", "statistic": r["t"],
+                                 "dof": str(r["dof"]), "p": r["p"], "effect size": r["d_z"], "effect": "d_z",
+                                 "mean diff": r["mean_diff"]})
+                else:
+                    rows.append({"measure": dv, "test": f"CNN - instantaneous, {mp}, {sp}", "note": r.get("skipped")})
+    return pd.DataFrame(rows)
+
+
+def posthoc_table(stat: Mapping[str, Any]) -> pd.DataFrame:
+    """Holm-corrected paired post-hoc tests (maps averaged over speeds, speeds averaged over maps)."""
+    rows = []
+    for dv, by_factor in stat.get("posthoc", {}).items():
+        for factor, res in by_factor.items():
+            if isinstance(res, list):
+                rows += [{"measure": dv, "factor": factor, **r} for r in res]
+    return pd.DataFrame(rows)
