@@ -50,6 +50,7 @@ __all__ = [
     "tost_ind",
     "anova_oneway",
     "rm_anova",
+    "rm_anova_twoway",
     "tukey_hsd",
     "pairwise_paired",
     "results_table",
@@ -285,6 +286,57 @@ def rm_anova(data: pd.DataFrame, dv: str, within: str, subject: str) -> dict[str
     }
     if "p_GG_corr" in aov.columns and pd.notna(row.get("p_GG_corr")):
         out["p_gg"] = _f(row["p_GG_corr"])
+    return out
+
+
+def rm_anova_twoway(data: pd.DataFrame, dv: str, within: Sequence[str], subject: str) -> dict[str, Any]:
+    """Two-way repeated-measures ANOVA (pingouin ``rm_anova`` with two within factors; added for Chapter 3).
+
+    Each subject needs exactly one value per cell of the two factors (average
+    repeated trials first).
+
+    Returns
+    -------
+    dict
+        ``test``, ``n_subjects`` and, per effect (the two factor names and
+        ``"<a> * <b>"``), a dict with ``F``, ``dof_between`` (effect),
+        ``dof_within`` (its error term), ``p`` (uncorrected), ``p_gg``
+        (Greenhouse-Geisser, when pingouin computes it), ``eta2`` (partial eta
+        squared, SS_effect / (SS_effect + SS_error)).
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> d = pd.DataFrame([{"s": s, "a": a, "b": b, "y": rng.normal() + 2 * (a == "a2")}
+    ...                   for s in range(6) for a in ("a1", "a2") for b in ("b1", "b2", "b3")])
+    >>> r = rm_anova_twoway(d, "y", ["a", "b"], "s")
+    >>> r["a"]["dof_between"], r["a"]["dof_within"], r["a * b"]["dof_between"], r["a"]["p"] < 0.05
+    (1, 5, 2, True)
+    """
+    import pingouin as pg
+
+    within = list(within)
+    if len(within) != 2:
+        raise ValueError(f"rm_anova_twoway needs two within factors, got {within}")
+    _check_columns(data, dv, subject, *within)
+    counts = data.groupby([subject, *within]).size()
+    if (counts > 1).any():
+        dup = counts[counts > 1].index[0]
+        raise ValueError(f"subject {dup[0]!r} has {counts[dup]} values in cell {dup[1:]!r}; aggregate first")
+    n_cells = data[within[0]].nunique() * data[within[1]].nunique()
+    per_subject = data.groupby(subject).size()
+    if (per_subject != n_cells).any():
+        raise ValueError("every subject needs a value in every cell of the two factors (complete cases only)")
+    aov = pg.rm_anova(data=data, dv=dv, within=within, subject=subject, detailed=True)
+    out: dict[str, Any] = {"test": "two-way repeated-measures ANOVA", "n_subjects": int(data[subject].nunique())}
+    for _, row in aov.iterrows():
+        f, df1, df2 = _f(row["F"]), int(row["ddof1"]), int(row["ddof2"])
+        # partial eta squared from F: SS_eff / (SS_eff + SS_err) = F df1 / (F df1 + df2)
+        eff = {"F": f, "dof_between": df1, "dof_within": df2, "p": _f(row["p_unc"]),
+               "eta2": f * df1 / (f * df1 + df2) if math.isfinite(f) else math.nan}
+        if "p_GG_corr" in aov.columns and pd.notna(row.get("p_GG_corr")):
+            eff["p_gg"] = _f(row["p_GG_corr"])
+        out[str(row["Source"])] = eff
     return out
 
 

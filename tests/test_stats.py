@@ -290,3 +290,36 @@ def test_simulation_is_seeded_and_uses_the_same_tests():
     from statsmodels.stats.weightstats import DescrStatsW
     p_low = DescrStatsW(d[:, None]).ttest_mean(-3, alternative="larger")[1][0]
     assert p_low == pytest.approx(r["p_lower"])
+
+
+# ---------------------------------------------------------------- two-way repeated-measures ANOVA (Chapter 3)
+@pytest.fixture
+def rm2_data():
+    rng = np.random.default_rng(11)
+    rows = []
+    for s in range(6):
+        offset = rng.normal(0, 1.0)
+        for m, m_eff in (("MAP1", 1.0), ("MAP4", 0.2), ("MAP8", 0.0)):
+            for sp, sp_eff in (("fast", 0.3), ("comfortable", 0.0)):
+                rows.append({"subject": f"s{s}", "map": m, "speed": sp,
+                             "rmse": offset + m_eff + sp_eff + rng.normal(0, 0.2)})
+    return pd.DataFrame(rows)
+
+
+def test_rm_anova_twoway_agrees_with_statsmodels(rm2_data):
+    r = stats.rm_anova_twoway(rm2_data, "rmse", ["map", "speed"], "subject")
+    sm = AnovaRM(rm2_data, depvar="rmse", subject="subject", within=["map", "speed"]).fit().anova_table
+    for ours, theirs in (("map", "map"), ("speed", "speed"), ("map * speed", "map:speed")):
+        assert r[ours]["F"] == pytest.approx(sm.loc[theirs, "F Value"])
+        assert r[ours]["p"] == pytest.approx(sm.loc[theirs, "Pr > F"])
+        assert (r[ours]["dof_between"], r[ours]["dof_within"]) == (int(sm.loc[theirs, "Num DF"]),
+                                                                   int(sm.loc[theirs, "Den DF"]))
+        assert 0 <= r[ours]["eta2"] <= 1
+    assert r["map"]["p"] < 0.05 and r["n_subjects"] == 6
+
+
+def test_rm_anova_twoway_refuses_repeated_or_missing_cells(rm2_data):
+    with pytest.raises(ValueError, match="aggregate first"):
+        stats.rm_anova_twoway(pd.concat([rm2_data, rm2_data.iloc[:1]]), "rmse", ["map", "speed"], "subject")
+    with pytest.raises(ValueError, match="every cell"):
+        stats.rm_anova_twoway(rm2_data.iloc[1:], "rmse", ["map", "speed"], "subject")
