@@ -51,9 +51,9 @@ def plot_timelines(res: VisionResults):
                 label="vision (majority-filtered)")
         tab = res.lead_tables[model]
         tab = tab[np.isclose(tab["time_s"].to_numpy()[:, None], t[None, :]).any(axis=1)] if len(tab) else tab
-        for letter, r in zip(transition_letters(len(tab)), tab.itertuples(), strict=True):
+        for i, (letter, r) in enumerate(zip(transition_letters(len(tab)), tab.itertuples(), strict=True)):
             ax.axvline(r.time_s, color="0.6", lw=0.6, ls=":")
-            y = len(classes) - 0.45
+            y = len(classes) - 0.55 + 0.3 * (i % 2)  # alternate heights so close transitions stay readable
             if r.missed:
                 ax.text(r.time_s, y, f"{letter}\nmissed", fontsize=6, ha="center", va="bottom", color="#CC0000")
             else:
@@ -61,7 +61,7 @@ def plot_timelines(res: VisionResults):
                             arrowprops={"arrowstyle": "->", "color": "#0072B2", "lw": 0.8})
                 ax.text(r.time_s, y + 0.05, f"{letter} {r.lead_s:+.1f}s", fontsize=6, ha="center", va="bottom")
         ax.set_yticks(range(len(classes)), [_PRETTY.get(c, c) for c in classes])
-        ax.set_ylim(-0.4, len(classes) + 0.3)
+        ax.set_ylim(-0.4, len(classes) + 0.45)
         ax.set_title(f"{MODEL_TITLES[model]}: subject {pred['subject'].iloc[0]}", fontsize=9)
     np.atleast_1d(axes)[0].legend(loc="upper left", fontsize=7, ncol=2)
     np.atleast_1d(axes)[-1].set_xlabel("time on the kinematics clock (s)")
@@ -97,7 +97,8 @@ def plot_example_frames(res: VisionResults, images: dict[str, list[tuple[np.ndar
     """
     n_cols = max((len(v) for v in images.values()), default=1)
     rows = [c for c in res.classes if images.get(c)]
-    fig, axes = new_figure(len(rows), n_cols, aspect=0.25 * len(rows) * 4 / max(n_cols, 1) * 0.75, squeeze=False)
+    cell_h_in = 6.5 / n_cols * 0.75 + 0.4  # image (4:3) plus its two-line title
+    fig, axes = new_figure(max(len(rows), 1), n_cols, aspect=max(len(rows), 1) * cell_h_in / 6.5, squeeze=False)
     for r, cls in enumerate(rows):
         for c in range(n_cols):
             ax = axes[r, c]

@@ -142,8 +142,9 @@ def build_frame_table(
     :data:`MANUAL_TRANSITION` (window before a change of the manual label).
 
     ``raw_root`` is the folder the index's relative ``raw_path`` values start
-    from (:data:`analysis.paths.OUTPUT_ROOT`); the manual labels come from the
-    raw trial's ground-truth sidecar.
+    from (:data:`analysis.paths.PROJECT_ROOT`: the ingest stage stores them with
+    :func:`analysis.paths.relative_to_root`); the manual labels come from the raw
+    trial's ground-truth sidecar.
 
     Returns
     -------
@@ -171,6 +172,8 @@ def build_frame_table(
         frames = pd.concat([frames, tagged], axis=1)
         frames[TRANSITION] = transition_mask(frames[TIME], frames[MODE], window_s=transition_window_s)
         truth_file = truth_path_for(Path(raw_root) / str(row.raw_path))
+        if not truth_file.is_file():
+            raise FileNotFoundError(f"{truth_file}: no ground truth for trial {key} (needed for the manual labels)")
         frames[MANUAL] = manual_labels_at(read_truth(truth_file), frames[TIME], path=truth_file)
         frames[MANUAL_TRANSITION] = transition_mask(frames[TIME], frames[MANUAL], window_s=transition_window_s)
         frames.insert(0, ROLE, roles[subject])
@@ -379,6 +382,7 @@ def run_study(
     sub_train = np.flatnonzero(train[train | eval_rows])
     sub_eval = np.flatnonzero(eval_rows[train | eval_rows])
     rows, preds, leads, summaries, weights = [], {}, {}, {}, {}
+    pretrained_feats: np.ndarray | None = None
     for i in range(p.n_seeds):
         seed = p.seed + i
         for model in MODELS:
@@ -386,10 +390,15 @@ def run_study(
             weights[model] = bb.weights if model == "pretrained" else (
                 f"random initialisation (seeds {p.seed}..{p.seed + p.n_seeds - 1}; batch-norm statistics "
                 f"from up to {p.bn_calibration_frames} training frames)")
-            feats = _features(bb, frames, folders, image_size=p.image_size, rate_hz=p.sample_rate_hz,
-                              batch_size=p.batch_size, cache_dir=cache_dir if p.cache_features else None,
-                              progress=progress, device=device,
-                              calibration=None if bb.pretrained else calibration_rows(train, p.bn_calibration_frames))
+            if model == "pretrained" and pretrained_feats is not None:
+                feats = pretrained_feats  # the same frozen ImageNet body for every seed
+            else:
+                feats = _features(bb, frames, folders, image_size=p.image_size, rate_hz=p.sample_rate_hz,
+                                  batch_size=p.batch_size, cache_dir=cache_dir if p.cache_features else None,
+                                  progress=progress, device=device,
+                                  calibration=None if bb.pretrained else calibration_rows(train, p.bn_calibration_frames))
+                if model == "pretrained":
+                    pretrained_feats = feats
             head = fit_head(feats[train], y_train, n_classes=len(classes), epochs=p.head_epochs,
                             learning_rate=p.head_learning_rate, batch_size=p.head_batch_size, seed=seed,
                             weight_decay=p.head_weight_decay, balance_classes=p.balance_classes, device=device)

@@ -138,3 +138,15 @@ def test_same_parameters_give_the_same_metrics_with_or_without_the_cache(frame_t
     again = run_study(frames, folders, _params(n_seeds=1), cache_dir=None)  # per-seed results do not depend on n_seeds
     first = results[0].per_seed
     pd.testing.assert_frame_equal(again.per_seed, first[first["seed"] == first["seed"].min()].reset_index(drop=True))
+
+
+def test_missing_recordings_or_cycle_labels_are_named(mini_cohort, tmp_path):
+    roles = resolve_roles(mini_cohort["index"]["subject"])
+    kw = dict(interim_root=mini_cohort["interim_root"], raw_root=mini_cohort["root"], roles=roles, rate_hz=5.0,
+              transition_window_s=2.0)
+    one = mini_cohort["index"].iloc[:1]
+    with pytest.raises(FileNotFoundError, match="A1/route/1.*video_root"):
+        build_frame_table(one, mini_cohort["cycles"], video_root=tmp_path, **kw)
+    no_a1 = mini_cohort["cycles"][mini_cohort["cycles"]["subject"] != "A1"]
+    with pytest.raises(ValueError, match="no cycle of trial A1/route/1"):
+        build_frame_table(one, no_a1, video_root=mini_cohort["video_root"], **kw)
