@@ -60,6 +60,7 @@ endif
 	@echo "  figures            figures/"
 	@echo "  metrics            results/<chapter>/metrics.json   (dvc metrics show)"
 	@echo "  executed notebooks reports/"
+	@echo "  report             reports/index.html (summary table: reports/summary.md)"
 
 smoke:
 	$(MAKE) reproduce PROFILE=smoke
