@@ -131,7 +131,7 @@ def plot_lead_times(res: VisionResults):
                       for a, r in zip(transition_letters(n), ref.itertuples(), strict=False)], fontsize=6.5)
     ax.axhline(0, color="0.3", lw=0.6)
     ax.set_ylabel("lead time (s)\n(+: vision first)")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
     return fig
 
 

@@ -150,3 +150,19 @@ def test_missing_recordings_or_cycle_labels_are_named(mini_cohort, tmp_path):
     no_a1 = mini_cohort["cycles"][mini_cohort["cycles"]["subject"] != "A1"]
     with pytest.raises(ValueError, match="no cycle of trial A1/route/1"):
         build_frame_table(one, no_a1, video_root=mini_cohort["video_root"], **kw)
+
+
+def test_fine_tuning_path_runs_on_training_frames_only(frame_table, monkeypatch):
+    frames, folders = frame_table
+    seen = []
+    real = study.fine_tune
+
+    def spy(backbone, head, images, labels, **kw):
+        seen.append(len(images))
+        return real(backbone, head, images, labels, **kw)
+
+    monkeypatch.setattr(study, "fine_tune", spy)
+    res = run_study(frames, folders, _params(n_seeds=1, finetune_epochs=1, finetune_batch_size=64, head_epochs=5),
+                    cache_dir=None)
+    assert seen == [int(training_mask(frames).sum())] * len(MODELS)
+    assert res.per_seed["overall_accuracy"].between(0, 1).all() and len(res.per_seed) == len(MODELS)
