@@ -26,7 +26,7 @@ def main() -> None:
     n = 1_000_000
     x, y = rng.uniform(-1, 9, n), rng.uniform(-1, 6, n)
     t0 = time.perf_counter()
-    labels = rm.lookup(x, y)
+    rm.lookup(x, y)
     dt = time.perf_counter() - t0
     print(f"region lookup (x, y):    {n / dt / 1e6:6.2f} M points/s")
     t0 = time.perf_counter()

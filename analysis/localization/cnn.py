@@ -21,6 +21,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -70,6 +71,19 @@ def _torch():
     return torch
 
 
+@contextmanager
+def _threads(n: int | None):
+    """Run with ``n`` torch CPU threads, then restore the process's setting (``None``: unchanged)."""
+    torch = _torch()
+    previous = torch.get_num_threads()
+    if n:
+        torch.set_num_threads(int(n))
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
+
+
 class RegionCNN:
     """Factory of the network (kept free of a torch import at module import time)."""
 
@@ -106,7 +120,8 @@ class TimeHistoryClassifier:
     device
         ``"cpu"``, ``"cuda"`` or ``None`` (CUDA when available).
     n_threads
-        CPU threads of torch (``None``: leave torch's setting).
+        CPU threads of torch while fitting and predicting (``None``: torch's setting); restored afterwards.
+        One thread is much faster for these tiny batches on a busy 2-core machine.
 
     Attributes
     ----------
@@ -157,8 +172,10 @@ class TimeHistoryClassifier:
         y = self._encode(labels)
         if y.size != windows.shape[0] or y.size == 0:
             raise ValueError(f"need one label per window (got {y.size} labels, {windows.shape[0]} windows)")
-        if self.n_threads:
-            torch.set_num_threads(int(self.n_threads))
+        with _threads(self.n_threads):
+            return self._fit(torch, windows, y)
+
+    def _fit(self, torch, windows: np.ndarray, y: np.ndarray) -> TimeHistoryClassifier:
         torch.manual_seed(self.seed)
         torch.use_deterministic_algorithms(True, warn_only=True)
         dev = self._device()
@@ -199,7 +216,7 @@ class TimeHistoryClassifier:
         dev = self._device()
         x = torch.from_numpy(((windows - self.mean_) / self.scale_).transpose(0, 2, 1).copy())
         out = []
-        with torch.no_grad():
+        with torch.no_grad(), _threads(self.n_threads):
             for start in range(0, x.shape[0], 8192):
                 out.append(torch.softmax(self.network_(x[start:start + 8192].to(dev)), dim=1).cpu().numpy())
         return np.concatenate(out) if out else np.zeros((0, len(self.classes)), dtype=np.float32)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from analysis.localization.cnn import TimeHistoryClassifier, make_windows, region_targets
 
@@ -34,11 +35,12 @@ def toy(n=600, seed=0):
 
 
 def small(**kw):
-    return TimeHistoryClassifier(("W", "R", "SA", "P", "SD"), window=10, channels=(8,), hidden_size=16, epochs=15,
-                                 batch_size=64, learning_rate=0.01, seed=3, device="cpu", **kw)
+    return TimeHistoryClassifier(("W", "R", "SA", "P", "SD"), window=10, channels=(8,), hidden_size=16, epochs=6,
+                                 batch_size=50, learning_rate=0.02, seed=3, device="cpu", n_threads=1, **kw)
 
 
 def test_classifier_learns_a_separable_problem_and_is_deterministic():
+    threads_before = torch.get_num_threads()
     w, y = toy()
     a = small().fit(w, y)
     wt, yt = toy(300, seed=1)
@@ -50,6 +52,7 @@ def test_classifier_learns_a_separable_problem_and_is_deterministic():
     assert np.array_equal(pa, b.predict(wt))
     assert np.allclose(a.predict_proba(wt), b.predict_proba(wt))
     assert a.predict_proba(wt).shape == (300, 5)
+    assert torch.get_num_threads() == threads_before                    # the process's setting is restored
 
 
 def test_classifier_checks_its_inputs():
