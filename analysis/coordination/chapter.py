@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .experiments import MEASURES, Cohort, find_transition, run_repeats
+from .experiments import MEASURES, RESULT_COLUMNS, Cohort, find_transition, run_repeats
 from .model import INPUT_SETS
 from .summary import activity_tests, compare, level_tests, mean_by, summarise
 
@@ -65,10 +65,14 @@ def experiment_data(cohort: Cohort, P: Any) -> tuple[pd.DataFrame, pd.DataFrame]
     """Experiment 3 on stairs: number of training subjects, and percent of each subject's data.
 
     Returns (by subjects: column ``n_subjects``; by percent: column ``percent``). A level equal to all the
-    training subjects at 100 % is trained once and shared.
+    training subjects at 100 % is trained once and shared. A cohort with a single stairs subject (nothing left
+    to train on once it is held out) gives two empty tables.
     """
     stairs = cohort.index["group"] == "stairs"
     n_available = cohort.index.loc[stairs, "subject"].nunique() - 1
+    if n_available < 1:
+        empty = pd.DataFrame(columns=[*RESULT_COLUMNS])
+        return empty.assign(n_subjects=pd.Series(dtype=int)), empty.assign(percent=pd.Series(dtype=float))
     cache: dict[tuple[int, float], pd.DataFrame] = {}
 
     def run(n: int, pct: float) -> pd.DataFrame:
@@ -170,14 +174,17 @@ def chapter_metrics(P: Any, *, exp1: pd.DataFrame, exp1_subject: pd.DataFrame | 
         abl[act] = {"rmse_without_knee_deg": float(a.mean()), "rmse_with_knee_deg": float(b.mean()),
                     "delta_rmse_deg": float(a.mean() - b.mean()), "test": tests.get(act, {}).get("ankle", {})}
     m["ablation_no_knee"] = abl
-    m["data_subjects"] = _level_summary(by_n, "n_subjects")
-    m["data_subjects_by_joint"] = mean_by(by_n, "n_subjects")
-    m["data_subjects_tests"] = level_tests(_mean_over_joints(by_n, "n_subjects"), "n_subjects",
-                                           min(P.data_subjects), alpha=P.alpha)
-    m["data_percent"] = _level_summary(by_p, "percent")
-    m["data_percent_by_joint"] = mean_by(by_p, "percent")
-    m["data_percent_tost"] = level_tests(_mean_over_joints(by_p, "percent"), "percent", max(P.data_percent),
-                                         tost_bounds=(P.tost_low_deg, P.tost_high_deg), alpha=P.alpha)
+    if len(by_n) and len(by_p):
+        m["data_subjects"] = _level_summary(by_n, "n_subjects")
+        m["data_subjects_by_joint"] = mean_by(by_n, "n_subjects")
+        m["data_subjects_tests"] = level_tests(_mean_over_joints(by_n, "n_subjects"), "n_subjects",
+                                               min(P.data_subjects), alpha=P.alpha)
+        m["data_percent"] = _level_summary(by_p, "percent")
+        m["data_percent_by_joint"] = mean_by(by_p, "percent")
+        m["data_percent_tost"] = level_tests(_mean_over_joints(by_p, "percent"), "percent", max(P.data_percent),
+                                             tost_bounds=(P.tost_low_deg, P.tost_high_deg), alpha=P.alpha)
+    else:
+        m["data_skipped"] = "the cohort has a single stairs subject: nothing trains once it is held out"
     if len(baselines):
         m["baselines"] = {kind: summarise(g, ("rmse_deg", "pcc")) for kind, g in baselines.groupby("model")}
         m["baselines"]["lstm"] = {k: s1[k] for k in ("rmse_deg", "pcc")}

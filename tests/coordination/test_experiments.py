@@ -141,3 +141,12 @@ def test_search_space_and_best_setting():
                         "test_rmse_deg": [4.2, 5.1], "seconds": [1.0, 1.0]})
     best = search.best_setting(res, {"window": 20, "epochs": 7}, {"train_stride": 8})
     assert best == {"window": 10, "epochs": 7, "train_stride": 8, "learning_rate": 0.003}
+
+
+def test_data_experiment_is_skipped_with_a_single_stairs_subject():
+    c = tiny_cohort(per_group=1)
+    P = types.SimpleNamespace(repeats=1, seed=0, val_fraction=0.3, eval_input_scaling="per_trial", progress=False,
+                              training=types.SimpleNamespace(model_dump=lambda: TRAIN), data_subjects=[1],
+                              data_percent=[100.0])
+    by_n, by_p = chapter.experiment_data(c, P)
+    assert by_n.empty and by_p.empty and "n_subjects" in by_n.columns and "percent" in by_p.columns
