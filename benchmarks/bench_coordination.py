@@ -7,7 +7,7 @@ process so that its peak resident memory (``ru_maxrss``) is its own. Uses the de
 parameters on the ingested HD cohort (all subjects but the unseen U001), or a synthetic stand-in when the
 data are absent. Prints one line per variant and the ratio; the target is ours >= plain and peak < 8 GiB.
 
-Usage: ``python benchmarks/bench_coordination.py [--epochs N] [--profile default]``
+Usage: ``python benchmarks/bench_coordination.py [--epochs N] [--rounds R] [--profile default]``
 """
 
 from __future__ import annotations
@@ -52,13 +52,14 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
     frames, source = _cohort_frames()
     channels = INPUT_SETS["full_body"]
     kw = dict(window=tr["window"], train_stride=tr["train_stride"])
+    if tr["num_threads"]:
+        torch.set_num_threads(int(tr["num_threads"]))
     if which == "ours":
-        t0 = time.perf_counter()
         art = fit_coordination_model(frames, [], input_channels=channels, hidden_size=tr["hidden_size"],
                                      num_layers=tr["num_layers"], learning_rate=tr["learning_rate"],
                                      batch_size=tr["batch_size"], epochs=epochs, eval_every=epochs,
-                                     noise_std=tr["noise_std"], seed=0, device=tr["device"], **kw)
-        seconds = time.perf_counter() - t0
+                                     noise_std=tr["noise_std"], seed=0, device=tr["device"],
+                                     num_threads=tr["num_threads"], **kw)
         n = art.meta["n_train_windows"]
         seconds = art.meta["train_seconds"]
     else:
@@ -82,7 +83,8 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
             order = torch.randperm(n, device=dev)
             for lo in range(0, n, bs):
                 idx = order[lo:lo + bs]
-                xb = x[idx] + tr["noise_std"] * torch.randn_like(x[idx])
+                xb = x[idx]
+                xb = xb + tr["noise_std"] * torch.randn_like(xb)
                 opt.zero_grad(set_to_none=True)
                 loss = loss_fn(net(xb), y[idx])
                 loss.backward()
@@ -98,17 +100,21 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", default="default")
     ap.add_argument("--epochs", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=2, help="alternating rounds; the best of each variant is kept")
     ap.add_argument("--variant", choices=["ours", "plain"], help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.variant:
         print(json.dumps(run_variant(args.variant, args.profile, args.epochs)))
         return
-    results = {}
-    for v in ("ours", "plain"):
-        out = subprocess.run([sys.executable, __file__, "--variant", v, "--profile", args.profile,
-                              "--epochs", str(args.epochs)], capture_output=True, text=True, check=True)
-        r = json.loads(out.stdout.strip().splitlines()[-1])
-        results[v] = r
+    results: dict[str, dict] = {}
+    for _ in range(args.rounds):  # alternate the variants; keep each one's best round (shared-machine noise)
+        for v in ("ours", "plain"):
+            out = subprocess.run([sys.executable, __file__, "--variant", v, "--profile", args.profile,
+                                  "--epochs", str(args.epochs)], capture_output=True, text=True, check=True)
+            r = json.loads(out.stdout.strip().splitlines()[-1])
+            if v not in results or r["windows_per_s"] > results[v]["windows_per_s"]:
+                results[v] = r
+    for v, r in results.items():
         print(f"{v:5s}: {r['windows_per_s']:9.0f} windows/s  ({r['windows']} windows x {r['epochs']} epochs, "
               f"batch {r['batch_size']}, {r['seconds']:.1f} s, {r['threads']} threads)  peak RSS {r['peak_rss_mib']:.0f} MiB")
     ratio = results["ours"]["windows_per_s"] / results["plain"]["windows_per_s"]

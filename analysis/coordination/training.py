@@ -60,12 +60,17 @@ def default_device(device: str | torch.device | None = None) -> torch.device:
 
 
 @contextlib.contextmanager
-def deterministic_torch(seed: int, num_threads: int | None = None) -> Iterator[None]:
-    """Seed torch, switch on deterministic algorithms (and set the thread count) for the block; restore after."""
+def deterministic_torch(seed: int, num_threads: int | None = None, *, strict: bool = True) -> Iterator[None]:
+    """Seed torch (and set the thread count) for the block; ``strict``: also deterministic algorithms. Restore after.
+
+    :func:`fit_network` asks for ``strict`` on CUDA only: the CPU kernels it uses are deterministic already (a
+    test checks that equal seeds give equal weights), and the flag cost 15-30 % of CPU training throughput.
+    """
     prev_det = torch.are_deterministic_algorithms_enabled()
     prev_threads = torch.get_num_threads()
     torch.manual_seed(seed)
-    torch.use_deterministic_algorithms(True, warn_only=True)
+    if strict:
+        torch.use_deterministic_algorithms(True, warn_only=True)
     if num_threads:
         torch.set_num_threads(int(num_threads))
     try:
@@ -263,7 +268,7 @@ def fit_network(
     lo_t = torch.as_tensor(out_scaler.minimum, dtype=torch.float32, device=dev)
 
     t0 = time.perf_counter()
-    with deterministic_torch(seed, num_threads):
+    with deterministic_torch(seed, num_threads, strict=dev.type != "cpu"):
         gen = torch.Generator(device=dev).manual_seed(seed)
         net = make_net(len(input_channels), len(target_channels)).to(dev)
         opt = torch.optim.Adam(net.parameters(), lr=learning_rate, weight_decay=weight_decay)

@@ -153,4 +153,6 @@ class WindowedTrials:
         """Windows number ``index`` (of the kept windows): inputs (B, L, C) and targets (B, n_out)."""
         idx = torch.as_tensor(index, device=self.starts.device)
         s = self.starts[idx]
-        return self.x[s[:, None] + self._offsets], self.y[s + self.window - 1]
+        frames = (s[:, None] + self._offsets).reshape(-1)
+        xb = self.x.index_select(0, frames).view(len(s), self.window, self.x.shape[1])
+        return xb, self.y.index_select(0, s + self.window - 1)
