@@ -37,8 +37,11 @@ def _level(labels, classes) -> np.ndarray:
 
 
 def plot_timelines(res: VisionResults):
-    """Fig 6.4: actual (manual) and predicted (filtered) mode over time for the unseen subject, both models,
-    transitions marked with their letter and lead time."""
+    """Fig 6.4: actual (manual) and predicted (filtered) mode over time for the unseen subject, both models.
+
+    Transitions are marked with their letter (as in Table 6.2; ``?``: missed) and an arrow from the kinematic
+    change to the vision switch; the lead times themselves are in :func:`plot_lead_times`.
+    """
     pred = res.predictions[res.predictions[ROLE] == "test"]
     trial = pred[TRIAL].iloc[0]
     pred = pred[pred[TRIAL] == trial]
@@ -53,13 +56,13 @@ def plot_timelines(res: VisionResults):
         tab = tab[np.isclose(tab["time_s"].to_numpy()[:, None], t[None, :]).any(axis=1)] if len(tab) else tab
         for i, (letter, r) in enumerate(zip(transition_letters(len(tab)), tab.itertuples(), strict=True)):
             ax.axvline(r.time_s, color="0.6", lw=0.6, ls=":")
-            y = len(classes) - 0.55 + 0.3 * (i % 2)  # alternate heights so close transitions stay readable
+            y = len(classes) - 0.6 + 0.28 * (i % 3)  # staggered so close transitions stay readable
             if r.missed:
-                ax.text(r.time_s, y, f"{letter}\nmissed", fontsize=6, ha="center", va="bottom", color="#CC0000")
+                ax.text(r.time_s, y, f"{letter}?", fontsize=6.5, ha="center", va="bottom", color="#CC0000")
             else:
                 ax.annotate("", xy=(r.vision_switch_s, y), xytext=(r.time_s, y),
                             arrowprops={"arrowstyle": "->", "color": "#0072B2", "lw": 0.8})
-                ax.text(r.time_s, y + 0.05, f"{letter} {r.lead_s:+.1f}s", fontsize=6, ha="center", va="bottom")
+                ax.text(r.time_s, y + 0.03, letter, fontsize=6.5, ha="center", va="bottom")  # values: lead-time figure
         ax.set_yticks(range(len(classes)), [_PRETTY.get(c, c) for c in classes])
         ax.set_ylim(-0.4, len(classes) + 0.45)
         ax.set_title(f"{MODEL_TITLES[model]}: subject {pred['subject'].iloc[0]}", fontsize=9)
