@@ -104,8 +104,8 @@ def run_search(cohort: Cohort, *, search: Mapping[str, Any], training: Mapping[s
                 param_space=tune_space(search["space"], search.get("grid_parameter")),
                 tune_config=tune.TuneConfig(
                     metric="val_rmse_deg", mode="min", num_samples=int(search["num_samples"]),
-                    search_alg=BasicVariantGenerator(random_state=seed),
-                    max_concurrent_trials=search.get("max_concurrent")),
+                    search_alg=BasicVariantGenerator(random_state=seed,
+                                                     max_concurrent=int(search.get("max_concurrent") or 0))),
                 run_config=tune.RunConfig(name="coordination_search", storage_path=storage_path or tmp, verbose=0),
             )
             grid = tuner.fit()
