@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
                          nondeterministic=p.nondeterministic)
     sources = sorted({r.data_source for r in rows if r.data_source != "-"})
     write_metrics("summary", metrics_of(rows), data_source="; ".join(sources) or "no chapter results yet",
-                  profile=profile, parameters=p.model_dump())
+                  profile=profile, parameters=p.model_dump(), root=paths.RESULTS_DIR)
     print(f"{len(rows)} reported values -> {paths.relative_to_root(paths.REPORTS_DIR / 'summary.md')}, "
           f"{paths.relative_to_root(index)} in {time.perf_counter() - t0:.1f} s")
     return 0

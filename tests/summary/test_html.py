@@ -97,7 +97,6 @@ def test_build_command_writes_the_report_and_metrics(tmp_path, monkeypatch):
     for name, value in {"RESULTS_DIR": results, "REPORTS_DIR": tmp_path / "reports",
                         "FIGURES_DIR": tmp_path / "figures"}.items():
         monkeypatch.setattr(paths, name, value)
-    monkeypatch.setattr("analysis.reporting.RESULTS_DIR", results)
     assert cli.main(["build", "--profile", "smoke"]) == 0
     summary = (tmp_path / "reports" / "summary.md").read_text()
     assert summary.startswith("# Dissertation vs this run") and "| ch5.chosen_k |" in summary
