@@ -126,19 +126,266 @@ stages:
           cache: false
 
   # >>> localization
+  # Chapter 3: region classifiers on the localisation course, from its raw ROS bags (or logger CSVs)
+  localization:
+    cmd: >-
+      mkdir -p reports &&
+      papermill notebooks/03_localization.ipynb reports/.03_localization.tmp.ipynb
+      -k ${kernel} --cwd notebooks --execution-timeout ${nb_timeout_s} --log-output --no-progress-bar
+      -y "$(python -m analysis.params localization)" &&
+      mv reports/.03_localization.tmp.ipynb reports/03_localization.ipynb
+    deps:
+      - notebooks/03_localization.ipynb
+      - data/raw/synthetic/course
+      - analysis/__init__.py
+      - analysis/atomic.py
+      - analysis/gait.py
+      - analysis/io/__init__.py
+      - analysis/io/constants.py
+      - analysis/io/dataset.py
+      - analysis/io/errors.py
+      - analysis/io/poses.py
+      - analysis/io/trial.py
+      - analysis/localization
+      - analysis/overview.py
+      - analysis/params.py
+      - analysis/paths.py
+      - analysis/plotting.py
+      - analysis/reporting.py
+      - analysis/stats.py
+      - environment.lock
+      - torch.lock
+    params:
+      - profile
+      - localization
+    outs:
+      - figures/ch3
+      - results/ch3/provenance.json:
+          cache: false
+      - reports/03_localization.ipynb:
+          cache: false
+    metrics:
+      - results/ch3/metrics.json:
+          cache: false
   # <<< localization
 
   # >>> coordination
+  # Chapter 4: the Coordinated Movement controller (analysis.coordination): experiments 1-7 and the default
+  # model that Chapter 7 loads (data/processed/models/coordination_default.pt).
+  coordination:
+    cmd: >-
+      mkdir -p reports &&
+      papermill notebooks/04_coordinated_movement.ipynb reports/.04_coordinated_movement.tmp.ipynb
+      -k ${kernel} --cwd notebooks --execution-timeout ${nb_timeout_s} --log-output --no-progress-bar
+      -y "$(python -m analysis.params coordination)" &&
+      mv reports/.04_coordinated_movement.tmp.ipynb reports/04_coordinated_movement.ipynb
+    deps:
+      - notebooks/04_coordinated_movement.ipynb
+      - data/interim/synthetic_coordination_hd
+      - data/interim/public_mocap
+      - data/raw/synthetic/coordination/hd
+      - analysis/__init__.py
+      - analysis/atomic.py
+      - analysis/coordination
+      - analysis/io
+      - analysis/params.py
+      - analysis/paths.py
+      - analysis/plotting.py
+      - analysis/reference
+      - analysis/reporting.py
+      - analysis/stats.py
+      - analysis/synth
+      - environment.lock
+      - torch.lock
+    params:
+      - profile
+      - coordination
+    outs:
+      - data/processed/models/coordination_default.pt
+      - figures/ch4
+      - results/ch4/provenance.json:
+          cache: false
+      - reports/04_coordinated_movement.ipynb:
+          cache: false
+    metrics:
+      - results/ch4/metrics.json:
+          cache: false
   # <<< coordination
 
   # >>> modes
+  # Chapter 5: unsupervised labelling of locomotion modes; hands the cycle labels and mode patterns to Chapter 6.
+  modes:
+    cmd: >-
+      mkdir -p reports &&
+      papermill notebooks/05_unsupervised_modes.ipynb reports/.05_unsupervised_modes.tmp.ipynb
+      -k ${kernel} --cwd notebooks --execution-timeout ${nb_timeout_s} --log-output --no-progress-bar
+      -y "$(python -m analysis.params modes)" &&
+      mv reports/.05_unsupervised_modes.tmp.ipynb reports/05_unsupervised_modes.ipynb
+    deps:
+      - notebooks/05_unsupervised_modes.ipynb
+      - data/interim/synthetic_terrain
+      - data/interim/public_mocap
+      - data/raw/synthetic/terrain/lab
+      - analysis/__init__.py
+      - analysis/atomic.py
+      - analysis/gait.py
+      - analysis/io
+      - analysis/modes
+      - analysis/params.py
+      - analysis/paths.py
+      - analysis/plotting.py
+      - analysis/reference
+      - analysis/reporting.py
+      - analysis/stats.py
+      - analysis/synth
+      - environment.lock
+      - torch.lock
+    params:
+      - profile
+      - modes
+    outs:
+      - data/processed/gait_cycle_labels.parquet
+      - data/processed/gait_cycle_modes.parquet
+      - figures/ch5
+      - results/ch5/provenance.json:
+          cache: false
+      - reports/05_unsupervised_modes.ipynb:
+          cache: false
+    metrics:
+      - results/ch5/metrics.json:
+          cache: false
   # <<< modes
 
   # >>> vision
+  # Chapter 6: terrain classifier on head-camera frames trained on Chapter 5's cycle labels.
+  # Frozen features are cached (content-keyed) in data/processed/vision_features, not a stage output.
+  vision:
+    cmd: >-
+      mkdir -p reports &&
+      papermill notebooks/06_vision.ipynb reports/.06_vision.tmp.ipynb
+      -k ${kernel} --cwd notebooks --execution-timeout ${nb_timeout_s} --log-output --no-progress-bar
+      -y "$(python -m analysis.params vision)" &&
+      mv reports/.06_vision.tmp.ipynb reports/06_vision.ipynb
+    deps:
+      - notebooks/06_vision.ipynb
+      - data/interim/synthetic_terrain
+      - data/raw/synthetic/terrain/pupil
+      - data/raw/synthetic/terrain/lab
+      - data/processed/gait_cycle_labels.parquet
+      - analysis/__init__.py
+      - analysis/atomic.py
+      - analysis/io
+      - analysis/modes/__init__.py
+      - analysis/modes/labels.py
+      - analysis/params.py
+      - analysis/paths.py
+      - analysis/plotting.py
+      - analysis/reporting.py
+      - analysis/stats.py
+      - analysis/synth
+      - analysis/vision
+      - environment.lock
+      - torch.lock
+    params:
+      - profile
+      - vision
+    outs:
+      - figures/ch6
+      - results/ch6/provenance.json:
+          cache: false
+      - reports/06_vision.ipynb:
+          cache: false
+    metrics:
+      - results/ch6/metrics.json:
+          cache: false
   # <<< vision
 
   # >>> realtime
+  # Chapter 7: the real-time controller (analysis.realtime) on the unseen treadmill subject; runs Chapter 4's
+  # default model (falls back to a model it trains itself, and says so, when that file is absent).
+  realtime:
+    cmd: >-
+      mkdir -p reports &&
+      papermill notebooks/07_realtime.ipynb reports/.07_realtime.tmp.ipynb
+      -k ${kernel} --cwd notebooks --execution-timeout ${nb_timeout_s} --log-output --no-progress-bar
+      -y "$(python -m analysis.params realtime)" &&
+      mv reports/.07_realtime.tmp.ipynb reports/07_realtime.ipynb
+    deps:
+      - notebooks/07_realtime.ipynb
+      - data/interim/synthetic_coordination_realtime
+      - data/interim/synthetic_coordination_hd
+      - data/processed/models/coordination_default.pt
+      - analysis/__init__.py
+      - analysis/atomic.py
+      - analysis/coordination/__init__.py
+      - analysis/coordination/model.py
+      - analysis/coordination/training.py
+      - analysis/coordination/windows.py
+      - analysis/io
+      - analysis/params.py
+      - analysis/paths.py
+      - analysis/plotting.py
+      - analysis/realtime
+      - analysis/reporting.py
+      - environment.lock
+      - torch.lock
+    params:
+      - profile
+      - realtime
+    outs:
+      - figures/ch7
+      - results/ch7/provenance.json:
+          cache: false
+      - reports/07_realtime.ipynb:
+          cache: false
+    metrics:
+      - results/ch7/metrics.json:
+          cache: false
   # <<< realtime
 
   # >>> summary
+  # The reviewer's report, always last: the dissertation's values (analysis/reference) beside every
+  # chapter's metrics, reports/summary.md, and the offline HTML report (reports/index.html: the executed
+  # notebooks rendered, the figure gallery, parameters, versions, run times). It depends on each
+  # chapter's metrics.json and provenance.json (rewritten on every chapter run), so it reruns after any
+  # chapter; the executed notebooks and figures it renders are never declared deps (reports/ is never
+  # an input). `python -m analysis.summary check` (weekly workflow) fails when a value leaves its range.
+  summary:
+    cmd: python -m analysis.summary build
+    deps:
+      - analysis/__init__.py
+      - analysis/atomic.py
+      - analysis/params.py
+      - analysis/paths.py
+      - analysis/reporting.py
+      - analysis/reference
+      - analysis/summary
+      - environment.lock
+      - results/methods/provenance.json
+      - results/data/provenance.json
+      - results/ch3/metrics.json
+      - results/ch3/provenance.json
+      - results/ch4/metrics.json
+      - results/ch4/provenance.json
+      - results/ch5/metrics.json
+      - results/ch5/provenance.json
+      - results/ch6/metrics.json
+      - results/ch6/provenance.json
+      - results/ch7/metrics.json
+      - results/ch7/provenance.json
+    params:
+      - profile
+      - summary
+    outs:
+      - reports/summary.md:
+          cache: false
+      - reports/index.html:
+          cache: false
+      - reports/html:
+          cache: false
+      - results/summary/provenance.json:
+          cache: false
+    metrics:
+      - results/summary/metrics.json:
+          cache: false
   # <<< summary

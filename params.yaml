@@ -141,19 +141,374 @@ data:
       reference_run_m: 40.0
 
 # >>> localization
+# Chapter 3: visual localisation for terrain awareness (notebooks/03_localization.ipynb).
+# Region classifiers on the course recordings (Tango-like estimate vs Vicon truth), per subject and map.
+localization:
+  course_dir: data/raw/synthetic/course   # the generate stage's course (relative to the output root)
+  source: bag                             # bag (ROS1 bags) | csv (the logger's CSV files): same poses
+  estimate_topic: /tango/pose
+  truth_topic: /vicon/shank
+  max_gap_s: 0.1                          # do not interpolate the truth across longer gaps (6 Vicon frames)
+  subjects: null                          # all subjects
+  truth_use_z: false                      # true regions from Vicon X, Y (the device swings +/-0.1 m in Z)
+  device_height_m: 0.4                    # shank mount height above the floor (dissertation 3.2.1); only with truth_use_z
+  z_tol_m: 0.15                           # widening of the floor-height ranges; only with truth_use_z
+  window: 20                              # 20 timesteps at 60 Hz = 320 ms, less than half a gait cycle (3.2.2)
+  # The dissertation gives no architecture ("trial and error"): a small two-block 1D CNN, chosen here by a short
+  # sweep on one subject (wider, more steps -> fewer missed transitions; this size fits the 10-min default budget).
+  cnn:
+    channels: [32, 32]
+    kernel_size: 5
+    hidden_size: 64
+    dropout: 0.1
+    epochs: 12
+    batch_size: 128
+    learning_rate: 0.003
+    weight_decay: 0.0
+    device: null                          # CUDA when available, else CPU
+  train_stride: 3                         # every 3rd training window (1 in full): neighbours overlap in 19 of 20 steps
+  split: loto                             # each trial of a subject and map tests once (the dissertation)
+  n_folds: null
+  seed: 20240603
+  n_threads: 1                            # one thread: faster than 2 on the shared 2-core machine (tiny batches)
+  match_max_lag_s: 1.0                    # a true transition unmatched within 1 s (~1 stride) is missed
+  transition_alias: {P: W}                # platform = level walking: the dissertation's six transition types
+  anticipation_horizons_s: [0.5]          # beyond the dissertation: predict the region 0.5 s ahead
+  min_subjects_for_tests: 3
+  example_map: MAP8                       # Fig 3.4: a fast trial with the 8-lap map
+  example_speed: fast
+  progress: true
+  data_source: synthetic cohort
+  by_profile:
+    smoke:
+      cnn: {channels: [16, 16], kernel_size: 5, hidden_size: 32, dropout: 0.1, epochs: 3, batch_size: 256,
+            learning_rate: 0.003, weight_decay: 0.0, device: null}
+    full:
+      train_stride: 1
+      cnn: {channels: [32, 32], kernel_size: 5, hidden_size: 64, dropout: 0.1, epochs: 20, batch_size: 128,
+            learning_rate: 0.003, weight_decay: 0.0, device: null}
+      anticipation_horizons_s: [0.25, 0.5, 1.0]
 # <<< localization
 
 # >>> coordination
+# Chapter 4, the Coordinated Movement controller (notebooks/04_coordinated_movement.ipynb).
+# Dissertation section 4.2.6: LSTM, 2 layers x 64 units, sequence 10 frames (60 Hz), Adam lr 1e-3, batch
+# 50,000, 500 epochs, no L2, noise std 0.02, validation every 5 epochs keeping the best, 30 repeats: the
+# full profile. The default profile (2-core CPU, <= 20 min) keeps the network and the evaluation rule but
+# trains fewer epochs on every 4th window with smaller batches (50,000-window batches are slow per window on a
+# CPU and would leave 1-2 optimiser steps per epoch on this small cohort) and 3 repeats.
+coordination:
+  source: synthetic_coordination_hd
+  unseen_subjects: [U001]        # the Chapter 7 treadmill subject: never trains here
+  seed: 40
+  repeats: 3                     # leave-subjects-out repeats (held-out subject per activity rotates)
+  val_fraction: 0.3              # a held-out subject's single trial: first 30 % validates, the rest tests
+  compare_validation_subject: true   # also: a separate validation subject per activity (report both)
+  eval_input_scaling: per_trial  # the dissertation normalised every trial; targets use the training average
+  training:
+    window: 10                   # sequence length (Table 4.1 optimum)
+    hidden_size: 64              # Table 4.1 optimum
+    num_layers: 2                # Table 4.1 optimum
+    learning_rate: 0.003         # 1e-3 in the dissertation with 500 epochs; fewer epochs here
+    batch_size: 512
+    epochs: 10
+    eval_every: 5                # the dissertation's rule
+    noise_std: 0.02              # Table 4.1 optimum
+    weight_decay: 0.0            # Table 4.1 optimum (no L2)
+    train_stride: 4              # every 4th window (consecutive windows share 9 of 10 frames)
+    num_threads: 1               # one torch thread: on the shared 2-core machine 2 threads ran ~6x slower
+                                 # (4,000 vs 680 windows/s with other jobs running); null: torch's default
+    device: null                 # CUDA when available
+  default_model_epochs: 20       # the model saved for Chapter 7 (all cohort subjects but U001)
+  default_model_val_fraction: 0.2
+  alpha: 0.05
+  tost_low_deg: -3.0             # +/-3 deg: best-case MDC of sagittal ankle kinematics (section 4.2.7)
+  tost_high_deg: 3.0
+  data_subjects: [1, 3, 5]       # stairs training subjects (default cohort: 6 stairs subjects, 1 held out)
+  data_percent: [25, 50, 100]    # percent of each training subject's stairs data
+  baselines: [linear, mlp]       # the earlier comparison (multivariate linear regression, fully connected)
+  mlp_hidden: [64, 64]
+  figure_seconds: 3.0            # Fig 4.3 shows about 3 s per activity
+  transition_before: walk
+  transition_after: stair_descent
+  transition_window_s: 4.0
+  search:                        # experiment 6 (Table 4.1) through Ray Tune; local unless RAY_ADDRESS is set
+    num_samples: 2               # random draws per grid point
+    repeats_per_setting: 1
+    grid_parameter: window
+    space:
+      learning_rate: [0.0003, 0.01]        # log-uniform (dissertation: 1e-5 .. 1e-2)
+      batch_size: [256, 512, 2048]
+      window: [5, 10, 20]                  # grid (dissertation: 1, 2, 5, 10, 15, 20, 25, 30)
+      num_layers: [1, 2, 4]                # dissertation: 2, 4, 8, 12
+      hidden_size: [16, 32, 64, 128]       # dissertation: 4 .. 256
+      weight_decay: [0.0, 0.05]            # dissertation: 0, 0.05
+      noise_std: [0.01, 0.1]               # log-uniform (dissertation: 0.01 .. 1)
+    fixed: {epochs: 5, train_stride: 8}
+    num_cpus: 2
+    max_concurrent: 2
+  real_mocap:                    # experiment 7: real public mocap, files left out by style / subject
+    source: public_mocap
+    collections: [bandai-namco-1, cmu-bvh-iclone]
+    group_by: {bandai-namco-1: style, cmu-bvh-iclone: subject}
+    n_folds: 3
+    rate_hz: 60.0                # Bandai Namco is 30 Hz, CMU 120 Hz: resampled so L frames span the same time
+    training: {epochs: 10, train_stride: 2}
+  progress: false
+  by_profile:
+    smoke:                       # 2+2+2 subjects, 0.5 min trials: exercises every step, numbers meaningless
+      repeats: 2
+      compare_validation_subject: false   # needs >= 3 subjects per activity
+      training: {hidden_size: 16, epochs: 1, eval_every: 1, train_stride: 8, batch_size: 256}
+      default_model_epochs: 1
+      data_subjects: [1]
+      data_percent: [50, 100]
+      mlp_hidden: [16]
+      search:
+        num_samples: 1
+        grid_parameter: window
+        space:
+          learning_rate: [0.001, 0.01]
+          batch_size: [256]
+          window: [5, 10]
+          num_layers: [1]
+          hidden_size: [8, 16]
+          weight_decay: [0.0]
+          noise_std: [0.01, 0.05]
+        fixed: {epochs: 1, train_stride: 8}
+      real_mocap:
+        collections: [bandai-namco-1]
+        group_by: {bandai-namco-1: style}
+        n_folds: 2
+        training: {epochs: 1, train_stride: 4}
+    full:                        # the dissertation's sizes (65-subject cohort)
+      repeats: 30
+      training: {learning_rate: 0.001, batch_size: 50000, epochs: 500, train_stride: 1, num_threads: null}
+      default_model_epochs: 500
+      data_subjects: [10, 20, 30, 40]
+      data_percent: [25, 50, 75, 100]
+      search:
+        num_samples: 10
+        repeats_per_setting: 3
+        space:
+          learning_rate: [0.00001, 0.01]
+          batch_size: [1000, 10000, 50000, 100000]
+          epochs: [200, 500, 750, 1000]
+          window: [1, 2, 5, 10, 15, 20, 25, 30]
+          num_layers: [2, 4, 8, 12]
+          hidden_size: [4, 8, 16, 32, 64, 128, 256]
+          weight_decay: [0.0, 0.05]
+          noise_std: [0.01, 1.0]
+        fixed: {train_stride: 1}
+        num_cpus: 16
+        max_concurrent: null
+      real_mocap:
+        training: {epochs: 200, train_stride: 1}
 # <<< coordination
 
 # >>> modes
+# Chapter 5: unsupervised labelling of locomotion modes (notebooks/05_unsupervised_modes.ipynb).
+# Right-knee cycles cut at left-knee peaks (section 5.2.3), HAC (Ward) and k-medoids, K = 2..10 (5.2.4-5.2.5).
+modes:
+  source: synthetic_terrain
+  channel: [jRightKnee, Sagittal]
+  cycle_reference: [jLeftKnee, Sagittal]   # contralateral knee peak flexion delimits cycles (MATLAB findpeaks in 5.2.3)
+  min_peak_distance_s: null   # null: 0.7 x the stride period estimated per trial (same rule as the data stage)
+  min_prominence_deg: 15.0    # level-walking swing peaks are ~60 deg above stance, stairs more: 15 deg rejects wobble
+  min_cycle_s: 0.5            # plausible stride durations of walking and stairs (~0.9-1.6 s)
+  max_cycle_s: 2.5
+  max_relative_deviation: 0.5 # reject cycles > 50 % off the trial's median (stops, door opening); 0.3 also cut landing steps
+  n_points: 101               # 0..100 % of the cycle
+  test_subject: auto          # auto: the second-to-last terrain subject (T04; smoke T02)
+  new_building_subject: auto  # auto: the last one, filmed in building D (T05; smoke T03)
+  k_min: 2
+  k_max: 10                   # the dissertation's range (Fig 5.3)
+  chosen_k: auto              # auto: the K with the largest HAC R-ratio (the dissertation: 3)
+  pattern_ks: [3, 4]          # Fig 5.5
+  label_map:                  # ground-truth terrain -> manual label: the three dominant classes of section 5.2.5
+    flat_corridor: flat
+    flat_classroom: flat
+    door: flat                # opening the classroom door happens on flat ground
+    landing: flat             # the 2-3 flat steps between flights: flat ground (the dissertation assigned such
+                              # sections to a neighbouring dominant class)
+    stair_ascent: stair_ascent
+    stair_descent: stair_descent
+  n_external: 300             # manually labelled random training cycles (Table 5.1)
+  knn_neighbors: 5            # scikit-learn's default
+  kmedoids_max_iter: 100
+  stance_window_pct: [0.0, 30.0]  # cycles start at the contralateral swing = this knee's mid-stance
+  alpha: 0.05
+  seed: 5
+  dtw: true                   # DTW variant (future work in 5.4), compared with Euclidean on the same cycles
+  dtw_window: 10              # Sakoe-Chiba band, samples (10 % of the cycle)
+  dtw_max_cycles: 400         # DTW distance matrices are quadratic: a seeded subsample of training cycles
+  mocap_source: public_mocap  # real public mocap; null: skip
+  mocap_label_map:            # index activity -> class scored by the adjusted Rand index
+    walk: walk
+    slow_walk: walk
+    brisk_walk: walk
+    walk_backward: walk_backward
+    side_step: side_step
+    run: run
+    jog: run
+    dash: run
+  mocap_min_prominence_deg: 10.0   # side steps and backward walking flex the knee less than forward walking
+  mocap_max_relative_deviation: 0.4
+  progress: false
+  by_profile:
+    smoke:
+      k_max: 6
+      dtw_max_cycles: 60
+      n_external: 100
+    full:
+      dtw_max_cycles: 1000
 # <<< modes
 
 # >>> vision
+# Chapter 6: terrain classifier on head-camera frames, trained on Chapter 5's cycle labels (notebooks/06_vision.ipynb).
+vision:
+  source: synthetic_terrain
+  video_root: data/raw/synthetic/terrain/pupil   # <subject>/<activity>/<trial>/ Pupil recordings
+  sample_rate_hz: 5.0          # 6.2.3: images down-sampled to 5 Hz, ~5 per gait cycle
+  transition_window_s: 3.0     # 6.2.4: "about 3 seconds of data prior to transitions" are transition data
+  test_subject: auto           # auto: second-to-last terrain subject (Chapter 5's rule)
+  new_building_subject: auto   # auto: the last one, filmed in the building never seen in training
+  backbone: auto               # auto: resnet18 if resnet18_weights is given, else the offline EfficientNet-Lite0
+  resnet18_weights: null       # torchvision resnet18-f37072fd.pth (ImageNet), if you have it; never downloaded
+  image_size: 96               # the dissertation: 224 (full profile); 96 px keeps the 2-core CPU within budget
+  batch_size: 64
+  bn_calibration_frames: 512   # random-init arm: batch-norm statistics from these training frames (else activations vanish)
+  head_epochs: 40              # linear head on cached frozen features (Adam): converges in a few seconds
+  head_learning_rate: 0.001
+  head_batch_size: 256
+  head_weight_decay: 0.0001
+  balance_classes: true        # inverse-frequency loss weights: flat ground is 80 %+ of the frames (6.4)
+  finetune_epochs: 0           # 6.2.4 "optionally unfreeze and fine-tune at a low learning rate": off on the CPU
+  finetune_learning_rate: 0.0001  # low, so the pretrained body is not perturbed drastically
+  scratch_learning_rate: 0.01  # the random-initialisation arm trains its whole body from scratch
+  finetune_batch_size: 32
+  n_seeds: 3                   # pretrained vs random init, paired by seed
+  seed: 20240606
+  filter_frames: 3             # causal majority over 3 frames (0.6 s at 5 Hz) before a switch counts
+  max_lead_s: 6.0              # a vision switch up to 6 s before the kinematic change counts (Table 6.2 max 4.5 s)
+  max_lag_s: 3.0               # ... or up to 3 s after it (then a negative lead); otherwise missed
+  alpha: 0.05
+  num_threads: 2
+  cache_features: true         # frozen features cached in data/processed/vision_features (keyed by content)
+  example_frames: 3
+  progress: false
+  by_profile:
+    smoke:
+      image_size: 48
+      n_seeds: 2
+      head_epochs: 30
+    full:
+      image_size: 224          # the dissertation's ResNet-18 input
+      n_seeds: 10
+      head_epochs: 100
+      finetune_epochs: 5
 # <<< vision
 
 # >>> realtime
+# Chapter 7 (notebooks/07_realtime.ipynb; CLI python -m analysis.realtime run/send): the real-time
+# Coordinated Movement controller on the unseen treadmill subject, live input = the real-time variant.
+realtime:
+  seed: 20240707
+  torch_threads: 1              # the controller runs on one core
+  subject: U001                 # the unseen treadmill subject (never in training, Chapter 4 contract)
+  activity: treadmill
+  realtime_source: synthetic_coordination_realtime   # live input (no HD processing)
+  hd_source: synthetic_coordination_hd               # HD input (covariate-shift comparison) and training data
+  model_file: null              # null: data/processed/models/coordination_default.pt (Chapter 4 stage)
+  replay_s: 60.0                # seconds replayed per experiment (null: the whole trial)
+  skip_s: 1.0                   # window filling + actuator leaving its start posture
+  control_rate_hz: 200          # the OSL's default control loop (5 ms)
+  udp_s: 10.0                   # real-time-paced loopback runs (latency, fault injection)
+  gain_sweep_kp: [20.0, 50.0, 100.0, 150.0, 300.0, 600.0]   # N m / rad; bench-top stiffness vs response
+  max_lag_s: 0.5
+  progress: false
+  plant:                        # OSL-like knee (and ankle); assumptions, not measured on the OSL
+    inertia_kg_m2: 0.15         # shank + foot (~2.5 kg at ~0.25 m) + reflected rotor inertia
+    damping_nm_s_per_rad: 0.5
+    kp_nm_per_rad: 150.0        # 5 Hz natural frequency with 0.15 kg m^2
+    damping_ratio: 1.0          # critically damped
+    max_velocity_rad_s: 10.0    # above the knee's ~7 rad/s peak in swing
+    max_torque_nm: 120.0        # OSL knee peak torque order
+    encoder_noise_deg: 0.05
+    gear_ratio: 41.0
+    substeps: 4
+  safety:
+    knee_range_deg: [-5.0, 120.0]    # OSL knee range of motion
+    ankle_range_deg: [-30.0, 30.0]   # OSL ankle range of motion
+    max_rate_deg_s: 800.0            # > peak swing knee velocity (~400 deg/s), < a jump
+    input_timeout_s: 0.1             # 6 frames at 60 Hz
+    max_abs_angle_deg: 180.0         # Euler angles beyond +-180 deg are not joint angles
+    knee_safe_deg: null              # null: hold the last safe command
+    ankle_safe_deg: null
+  training:                     # models trained in the notebook with fit_coordination_model
+    train_activities: [corridor_walking]   # "pretrained on offline flat-ground walking data" (section 7.1)
+    max_train_trials: null
+    n_val_trials: 1
+    window: 10
+    hidden_size: 64             # dissertation optimum: 64 units, 2 layers
+    num_layers: 2
+    learning_rate: 0.001
+    batch_size: 2048
+    epochs: 10                  # 2-core budget (full: 500, as Chapter 4)
+    eval_every: 2
+    weight_decay: 0.0
+    noise_std_deg: 1.5          # real-time-like corruption of the HD inputs (the dissertation's proposed remedy);
+    drift_deg_per_sqrt_min: 2.0 # magnitudes chosen as plausible live-output artefacts, not fitted to the test input
+    latency_frames: 2
+  faults:                       # fault-injection run over loopback UDP (times from the run's start)
+    nan_at_s: 2.0
+    nan_frames: 3               # 50 ms: shorter than the watchdog timeout (a bad-input fault, not a stale one)
+    spike_at_s: 4.0
+    spike_deg: 999.0
+    dropout_at_s: 6.0
+    dropout_s: 0.5
+    duplicate_every: 97
+    swap_every: 89
+    truncate_every: 83
+    wrong_id_every: 79
+    wrong_count_every: 73
+  by_profile:
+    smoke:
+      replay_s: 12.0
+      udp_s: 3.0
+      gain_sweep_kp: [50.0, 150.0, 600.0]
+      training: {hidden_size: 16, num_layers: 1, epochs: 2, eval_every: 1, max_train_trials: 2, batch_size: 4096}
+      faults: {nan_at_s: 0.8, spike_at_s: 1.4, dropout_at_s: 2.0, dropout_s: 0.4, duplicate_every: 23,
+               swap_every: 19, truncate_every: 17, wrong_id_every: 13, wrong_count_every: 11}
+    full:
+      replay_s: null
+      training: {epochs: 500, eval_every: 5}
 # <<< realtime
 
 # >>> summary
+# The reviewer's report (python -m analysis.summary build): reports/summary.md, reports/index.html.
+# The dissertation's values and the agreement rule of each: analysis/reference/dissertation_values.yaml.
+summary:
+  # id -> why this run differs there (documented known differences). `python -m analysis.summary check`
+  # (the weekly workflow) fails on any other disagreement and on a metric a chapter stopped writing.
+  # Filled in from a default-profile run once the chapters have landed; empty = every rule must hold.
+  allowed_disagreements: {}
+  require_all_chapters: false   # the weekly workflow passes --require-all instead
+  hide_code: false              # render chapter notebooks with their code
+  thumb_width_px: 360
+  software_packages: [numpy, pandas, scipy, scikit-learn, statsmodels, pingouin, matplotlib, torch,
+                      opensourceleg, kmedoids, dtaidistance, ray, papermill, nbconvert, dvc]
+  # Metrics that differ between two runs with the same parameters, and why (the report lists them;
+  # `python -m analysis.summary diff --known A B` leaves them out). Keys: <chapter>.<metric key path>, `*`
+  # wildcards, a key covers what is below it. Found by running the smoke pipeline twice and diffing
+  # (deadline misses: by construction); every other metric was identical.
+  nondeterministic:
+    ch5.timings_s: wall-clock time of each step of the stage (machine load)
+    ch5.dtw.*.distance_s: wall-clock time of the distance computation (DTW cost comparison)
+    ch5.dtw.*.total_s: wall-clock time of the clustering with each distance (DTW cost comparison)
+    ch7.latency_ms: measured per-frame compute latency of the controller (machine load)
+    ch7.udp_latency_ms: measured loopback UDP latency (operating-system scheduling)
+    ch7.end_to_end_ms: measured input-to-command delay (operating-system scheduling)
+    ch7.deadline_misses: frames over the 60 Hz deadline, counted from measured latencies
+    ch7.faults.stale_input: the fault-injection run counts stale-input faults against wall-clock timeouts
 # <<< summary
