@@ -136,11 +136,14 @@ class WindowedTrials:
         x_all = np.concatenate(inputs, axis=0) if len(inputs) else np.zeros((0, n_in))
         y_all = np.concatenate(targets, axis=0) if len(targets) else np.zeros((0, n_out))
         # NaN frames are never inside a kept window; zero them so that no NaN reaches a gathered batch.
-        self.x = torch.as_tensor(np.nan_to_num(x_all), dtype=torch.float32, device=device)
+        # C-contiguous (frames from DataFrames are often column-major): the strided window view below needs it.
+        self.x = torch.as_tensor(np.nan_to_num(x_all), dtype=torch.float32, device=device).contiguous()
         self.y = torch.as_tensor(np.nan_to_num(y_all), dtype=torch.float32, device=device)
         self.starts = torch.as_tensor(np.concatenate(starts) if starts else np.zeros(0, np.int64), device=device)
         self.trial_of_window = np.concatenate(owners) if owners else np.zeros(0, np.int64)
-        self._offsets = torch.arange(self.window, device=device)
+        # All windows as one strided view of the frames (no copy): window i is frames i .. i+L-1.
+        n_frames, n_ch = self.x.shape
+        self._windows = self.x.as_strided((max(n_frames - self.window + 1, 0), self.window, n_ch), (n_ch, n_ch, 1))
 
     def __len__(self) -> int:
         return int(self.starts.shape[0])
@@ -153,6 +156,5 @@ class WindowedTrials:
         """Windows number ``index`` (of the kept windows): inputs (B, L, C) and targets (B, n_out)."""
         idx = torch.as_tensor(index, device=self.starts.device)
         s = self.starts[idx]
-        frames = (s[:, None] + self._offsets).reshape(-1)
-        xb = self.x.index_select(0, frames).view(len(s), self.window, self.x.shape[1])
-        return xb, self.y.index_select(0, s + self.window - 1)
+        # one gather of B contiguous (L, C) blocks out of the strided view: as fast as indexing pre-built windows
+        return self._windows.index_select(0, s), self.y.index_select(0, s + self.window - 1)

@@ -204,3 +204,19 @@ def test_prediction_is_causal():
 
 def test_input_sets_match_the_dissertation():
     assert len(INPUT_SETS["full_body"]) == 60 and len(INPUT_SETS["lower_limb"]) == 18
+
+
+def test_batches_equal_materialised_windows_for_column_major_frames():
+    rng = np.random.default_rng(3)
+    x = np.asfortranarray(rng.normal(size=(40, 5)))
+    y = np.asfortranarray(rng.normal(size=(40, 2)))
+    wt = WindowedTrials([x, x[:30] + 1.0], [y, y[:30]], window=4)
+    idx = np.arange(len(wt))
+    xb, yb = wt.batch(idx)
+    frames = np.concatenate([x, x[:30] + 1.0])
+    targets = np.concatenate([y, y[:30]])
+    starts = wt.starts.numpy()
+    expected = np.stack([frames[s:s + 4] for s in starts])
+    np.testing.assert_allclose(xb.numpy(), expected, rtol=1e-6)
+    np.testing.assert_allclose(yb.numpy(), targets[starts + 3], rtol=1e-6)
+    assert len(wt) == (40 - 3) + (30 - 3)  # windows never straddle the two trials
