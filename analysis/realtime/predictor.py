@@ -3,9 +3,11 @@
 :class:`FramePredictor` keeps the last ``L`` frames of the model's input channels, already
 normalised with the artefact's *training* scalers, in a buffer of ``2 L`` rows: every frame is
 written twice (rows ``i`` and ``i + L``), so the newest window is always the contiguous slice
-``buf[i + 1 : i + 1 + L]``. A prediction copies that slice into one pre-allocated input tensor,
-runs the network in inference mode and de-normalises the outputs in place; nothing frame-sized
-is allocated besides the network's own activations.
+``buf[i + 1 : i + 1 + L]``. A prediction runs the trained LSTM on that slice and de-normalises
+the outputs in place. For one window at a time, torch's per-call overhead is several times the
+arithmetic, so the per-frame path uses :class:`WindowLSTM`, the same network (the artefact's
+weights, float32) evaluated with numpy into pre-allocated buffers; it equals the torch network to
+float32 rounding (tested), and batches (:meth:`FramePredictor.predict_windows`) use torch itself.
 
 Examples
 --------
@@ -29,6 +31,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import torch
+from scipy.special import expit
 
 from ..coordination.model import INPUT_SETS, TARGET_CHANNELS, CoordinationLSTM, MinMaxScaler, ModelArtifact
 from ..io.constants import JOINTS, PLANES
@@ -48,6 +51,75 @@ def channel_indices(channels: Sequence[Channel]) -> np.ndarray:
         return np.asarray([JOINTS.index(j) * len(PLANES) + PLANES.index(p) for j, p in channels], dtype=np.intp)
     except ValueError as exc:
         raise ValueError(f"unknown channel in {list(channels)}: joints from analysis.io.JOINTS, planes {PLANES}") from exc
+
+
+class WindowLSTM:
+    """A trained :class:`~analysis.coordination.model.CoordinationLSTM` evaluated on one window with numpy.
+
+    Same equations as ``torch.nn.LSTM`` (gates in torch's order input, forget, cell, output; zero
+    initial state; biases ``b_ih + b_hh``) followed by the linear head on the last step. Every
+    intermediate array is allocated once; a call allocates nothing but numpy's scalar bookkeeping.
+
+    Examples
+    --------
+    >>> import numpy as np, torch
+    >>> from analysis.coordination.model import CoordinationLSTM
+    >>> _ = torch.manual_seed(0)
+    >>> net = CoordinationLSTM(6, hidden_size=8, num_layers=2).eval()
+    >>> x = np.random.default_rng(0).random((5, 6), dtype=np.float32)
+    >>> with torch.inference_mode():
+    ...     ref = net(torch.from_numpy(x)[None]).numpy()[0]
+    >>> bool(np.allclose(WindowLSTM(net)(x), ref, atol=1e-6))
+    True
+    """
+
+    def __init__(self, net: CoordinationLSTM) -> None:
+        sd = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in net.state_dict().items()}
+        self.hidden_size = h = int(net.hidden_size)
+        self.layers = [(np.ascontiguousarray(sd[f"lstm.weight_ih_l{k}"].T),
+                        np.ascontiguousarray(sd[f"lstm.weight_hh_l{k}"].T),
+                        sd[f"lstm.bias_ih_l{k}"] + sd[f"lstm.bias_hh_l{k}"]) for k in range(int(net.num_layers))]
+        self.head_w = np.ascontiguousarray(sd["head.weight"].T)
+        self.head_b = sd["head.bias"]
+        self._gates = np.empty(4 * h, np.float32)
+        self._gi, self._gf, self._gg, self._go = (self._gates[k * h:(k + 1) * h] for k in range(4))
+        self._h = np.empty(h, np.float32)
+        self._c = np.empty(h, np.float32)
+        self._tmp = np.empty(h, np.float32)
+        self._out = np.empty(len(self.head_b), np.float32)
+        self._window = -1
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """Outputs (``n_outputs``, float32, reused by the next call) for one window ``x`` (L x n_inputs, float32)."""
+        n = x.shape[0]
+        if n != self._window:
+            self._window = n
+            self._proj = np.empty((n, 4 * self.hidden_size), np.float32)
+            self._seq = np.empty((n, self.hidden_size), np.float32)
+        g, h, c, tmp = self._gates, self._h, self._c, self._tmp
+        inp = x
+        for w_ih, w_hh, b in self.layers:
+            np.dot(inp, w_ih, out=self._proj)  # the input projection of every step at once
+            self._proj += b
+            h.fill(0.0)
+            c.fill(0.0)
+            for t in range(n):
+                np.dot(h, w_hh, out=g)
+                g += self._proj[t]
+                expit(self._gi, out=self._gi)
+                expit(self._gf, out=self._gf)
+                np.tanh(self._gg, out=self._gg)
+                expit(self._go, out=self._go)
+                c *= self._gf
+                np.multiply(self._gi, self._gg, out=tmp)
+                c += tmp
+                np.tanh(c, out=tmp)
+                np.multiply(self._go, tmp, out=h)
+                self._seq[t] = h
+            inp = self._seq
+        np.dot(h, self.head_w, out=self._out)
+        self._out += self.head_b
+        return self._out
 
 
 class FramePredictor:
@@ -71,8 +143,7 @@ class FramePredictor:
         self._out_lo = artifact.target_scaler.minimum.astype(np.float64)
         self._out_span = artifact.target_scaler.span.astype(np.float64)
         self._buf = np.zeros((2 * self.window, n_in), dtype=np.float32)
-        self._x = torch.zeros((1, self.window, n_in), dtype=torch.float32)
-        self._x_np = self._x.numpy()
+        self._lstm = WindowLSTM(self.net)
         self._row = np.empty(n_in, dtype=np.float32)
         self._row64 = np.empty(n_in, dtype=np.float64)
         self._out = np.empty(len(self.target_index), dtype=np.float64)
@@ -112,10 +183,8 @@ class FramePredictor:
         if not self.ready:
             raise RuntimeError(f"need {self.window} frames before predicting, have {self.n_frames}")
         start = self._pos + 1
-        np.copyto(self._x_np[0], self._buf[start:start + self.window])
-        with torch.inference_mode():
-            y = self.net(self._x)
-        np.multiply(y.numpy()[0], self._out_span, out=self._out)
+        y = self._lstm(self._buf[start:start + self.window])
+        np.multiply(y, self._out_span, out=self._out)
         self._out += self._out_lo
         return self._out
 

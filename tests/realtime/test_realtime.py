@@ -409,3 +409,20 @@ def test_the_osl_library_log_never_lands_in_the_working_directory(tmp_path, monk
     assert path == tmp_path / "logs" / "probe.log" and path.is_file()
     assert not list(tmp_path.glob("logger_*.log"))
     actuator.route_osl_logs(actuator.Path(actuator.tempfile.gettempdir()) / "prosthesis-study-osl")
+
+
+def test_per_frame_numpy_lstm_equals_the_torch_network():
+    import torch
+
+    from analysis.coordination.model import CoordinationLSTM
+    from analysis.realtime.predictor import WindowLSTM
+
+    torch.manual_seed(1)
+    net = CoordinationLSTM(60, hidden_size=64, num_layers=2, n_outputs=2).eval()
+    fast = WindowLSTM(net)
+    x = np.random.default_rng(2).normal(0.5, 0.3, size=(20, 10, 60)).astype(np.float32)
+    with torch.inference_mode():
+        ref = net(torch.from_numpy(x)).numpy()
+    got = np.stack([fast(w).copy() for w in x])
+    np.testing.assert_allclose(got, ref, atol=2e-6)
+    assert not np.allclose(got[0], got[1])  # different windows, different outputs
