@@ -541,6 +541,7 @@ summary:
   # wildcards, a key covers what is below it. Found by running the smoke pipeline twice and diffing
   # (deadline misses: by construction); every other metric was identical.
   nondeterministic:
+    ch4.timings_s: wall-clock time of each experiment of the stage (machine load)
     ch5.timings_s: wall-clock time of each step of the stage (machine load)
     ch5.dtw.*.distance_s: wall-clock time of the distance computation (DTW cost comparison)
     ch5.dtw.*.total_s: wall-clock time of the clustering with each distance (DTW cost comparison)
