@@ -57,6 +57,8 @@ import numpy as np
 
 from ..io.constants import JOINTS, PLANES
 from ..io.errors import DataFormatError
+from ..io.mvnx import JOINT_SEGMENTS
+from ..io.mvnx import SEGMENTS as MVN_SEGMENTS
 
 #: The joint-angle message type.
 MXTP20_ID: bytes = b"MXTP20"
@@ -72,42 +74,10 @@ N_BODY_SEGMENTS: int = 23
 #: One payload item (big-endian): parent id, child id, three rotations.
 ITEM_DTYPE = np.dtype([("parent", ">i4"), ("child", ">i4"), ("rot", ">f4", (3,))])
 
-#: MVN body-model segment ids (1-based).
-SEGMENTS: dict[str, int] = {
-    name: i + 1 for i, name in enumerate((
-        "Pelvis", "L5", "L3", "T12", "T8", "Neck", "Head",
-        "RightShoulder", "RightUpperArm", "RightForeArm", "RightHand",
-        "LeftShoulder", "LeftUpperArm", "LeftForeArm", "LeftHand",
-        "RightUpperLeg", "RightLowerLeg", "RightFoot", "RightToe",
-        "LeftUpperLeg", "LeftLowerLeg", "LeftFoot", "LeftToe",
-    ))
-}
+#: MVN body-model segment ids (1-based, in MVN's segment order as MVNX lists them).
+SEGMENTS: dict[str, int] = {name: i + 1 for i, name in enumerate(MVN_SEGMENTS)}
 
-#: Joint -> (parent segment, child segment), in :data:`JOINTS` order.
-JOINT_SEGMENTS: dict[str, tuple[str, str]] = {
-    "jL5S1": ("Pelvis", "L5"),
-    "jL4L3": ("L5", "L3"),
-    "jL1T12": ("L3", "T12"),
-    "jT9T8": ("T12", "T8"),
-    "jT1C7": ("T8", "Neck"),
-    "jC1Head": ("Neck", "Head"),
-    "jRightT4Shoulder": ("T8", "RightShoulder"),
-    "jRightShoulder": ("RightShoulder", "RightUpperArm"),
-    "jRightElbow": ("RightUpperArm", "RightForeArm"),
-    "jRightWrist": ("RightForeArm", "RightHand"),
-    "jLeftT4Shoulder": ("T8", "LeftShoulder"),
-    "jLeftShoulder": ("LeftShoulder", "LeftUpperArm"),
-    "jLeftElbow": ("LeftUpperArm", "LeftForeArm"),
-    "jLeftWrist": ("LeftForeArm", "LeftHand"),
-    "jRightHip": ("Pelvis", "RightUpperLeg"),
-    "jRightKnee": ("RightUpperLeg", "RightLowerLeg"),
-    "jRightAnkle": ("RightLowerLeg", "RightFoot"),
-    "jRightBallFoot": ("RightFoot", "RightToe"),
-    "jLeftHip": ("Pelvis", "LeftUpperLeg"),
-    "jLeftKnee": ("LeftUpperLeg", "LeftLowerLeg"),
-    "jLeftAnkle": ("LeftLowerLeg", "LeftFoot"),
-    "jLeftBallFoot": ("LeftFoot", "LeftToe"),
-}
+# JOINT_SEGMENTS (joint -> (parent segment, child segment), in JOINTS order) is MVNX's, imported above.
 assert tuple(JOINT_SEGMENTS) == JOINTS
 
 
