@@ -71,10 +71,12 @@ test: $(STAMP)
 bench: $(STAMP)
 	@set -e; shopt -s nullglob; for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b; done
 
-# torch comes from torch.lock; packages that require it resolve against the same CPU wheel
-# (find-links on this lab's wheel folder) and torch itself is left out of environment.lock.
-TORCH_FIND_LINKS ?= /opt/wheels
+# torch comes from torch.lock; packages that require it resolve against the same CPU wheel and torch
+# itself is left out of environment.lock. TORCH_FIND_LINKS: a folder (or index page) holding the
+# torch 2.13.0+cpu wheel, e.g. `make lock TORCH_FIND_LINKS=https://download.pytorch.org/whl/cpu/torch/`.
+TORCH_FIND_LINKS ?=
 lock: $(STAMP)
+	@if [ -z "$(TORCH_FIND_LINKS)" ]; then echo "make lock needs TORCH_FIND_LINKS=<folder or page with the torch 2.13.0+cpu wheel>"; exit 2; fi
 	echo "torch==2.13.0+cpu" > .torch-constraint.txt
 	$(BIN)/uv pip compile --generate-hashes --python-version 3.11.7 \
 	  --find-links $(TORCH_FIND_LINKS) --constraint .torch-constraint.txt --no-emit-package torch \
