@@ -185,6 +185,7 @@ stages:
       - data/interim/public_mocap
       - data/raw/synthetic/coordination/hd
       - analysis/__init__.py
+      - analysis/allocator.py
       - analysis/atomic.py
       - analysis/coordination
       - analysis/io
@@ -316,6 +317,7 @@ stages:
       - data/interim/synthetic_coordination_hd
       - data/processed/models/coordination_default.pt
       - analysis/__init__.py
+      - analysis/allocator.py
       - analysis/atomic.py
       - analysis/coordination/__init__.py
       - analysis/coordination/model.py

@@ -5,7 +5,10 @@ one copy of the frames) with a plain PyTorch loop over pre-built window tensors 
 L copies of every frame) for the same windows, batch size, network and epochs. Each variant runs in its own
 process so that its peak resident memory (``ru_maxrss``) is its own. Uses the default profile's training
 parameters on the ingested HD cohort (all subjects but the unseen U001), or a synthetic stand-in when the
-data are absent. Prints one line per variant and the ratio; the target is ours >= plain and peak < 8 GiB.
+data are absent. A third variant, ``plain_retain``, is the plain loop with the allocator setting that
+:func:`~analysis.coordination.training.fit_network` makes (:mod:`analysis.allocator`), so that the report
+separates the two sources of difference. Each variant's rate is the median over alternating rounds, each in
+a fresh process. Prints one line per variant and the ratios; the target is ours >= plain and peak < 8 GiB.
 
 Usage: ``python benchmarks/bench_coordination.py [--epochs N] [--rounds R] [--profile default]``
 """
@@ -15,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import resource
+import statistics
 import subprocess
 import sys
 import time
@@ -45,6 +49,7 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
     from torch import nn
 
     from analysis import params
+    from analysis.allocator import allocator_setting, retain_freed_memory
     from analysis.coordination.model import INPUT_SETS, CoordinationLSTM
     from analysis.coordination.training import fit_coordination_model, prepare_windows
 
@@ -55,6 +60,7 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
     if tr["num_threads"]:
         torch.set_num_threads(int(tr["num_threads"]))
     if which == "ours":
+        f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
         art = fit_coordination_model(frames, [], input_channels=channels, hidden_size=tr["hidden_size"],
                                      num_layers=tr["num_layers"], learning_rate=tr["learning_rate"],
                                      batch_size=tr["batch_size"], epochs=epochs, eval_every=epochs,
@@ -62,8 +68,12 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
                                      num_threads=tr["num_threads"], **kw)
         n = art.meta["n_train_windows"]
         seconds = art.meta["train_seconds"]
+        faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
     else:
         from analysis.coordination.model import TARGET_CHANNELS
+
+        if which == "plain_retain":  # the plain loop with the allocator setting fit_coordination_model makes
+            retain_freed_memory()
 
         train, _, _, _ = prepare_windows(frames, [], input_channels=channels, target_channels=TARGET_CHANNELS,
                                          device="cpu", **kw)
@@ -78,6 +88,7 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
         opt = torch.optim.Adam(net.parameters(), lr=tr["learning_rate"])
         loss_fn = nn.MSELoss()
         bs = tr["batch_size"]
+        f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
         t0 = time.perf_counter()
         for _ in range(epochs):
             order = torch.randperm(n, device=dev)
@@ -90,36 +101,47 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
                 loss.backward()
                 opt.step()
         seconds = time.perf_counter() - t0
+        faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return {"variant": which, "windows": n, "epochs": epochs, "batch_size": tr["batch_size"], "seconds": seconds,
             "windows_per_s": n * epochs / seconds, "peak_rss_mib": peak_mib, "data": source,
-            "threads": torch.get_num_threads()}
+            "threads": torch.get_num_threads(), "minor_faults": faults, "allocator": allocator_setting()}
+
+
+VARIANTS = ("ours", "plain", "plain_retain")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", default="default")
     ap.add_argument("--epochs", type=int, default=2)
-    ap.add_argument("--rounds", type=int, default=2, help="alternating rounds; the best of each variant is kept")
-    ap.add_argument("--variant", choices=["ours", "plain"], help=argparse.SUPPRESS)
+    ap.add_argument("--rounds", type=int, default=3, help="alternating rounds; the median of each variant is compared")
+    ap.add_argument("--variant", choices=VARIANTS, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.variant:
         print(json.dumps(run_variant(args.variant, args.profile, args.epochs)))
         return
-    results: dict[str, dict] = {}
-    for _ in range(args.rounds):  # alternate the variants; keep each one's best round (shared-machine noise)
-        for v in ("ours", "plain"):
+    runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
+    for _ in range(args.rounds):  # alternate the variants, each in a fresh process (shared-machine noise)
+        for v in VARIANTS:
             out = subprocess.run([sys.executable, __file__, "--variant", v, "--profile", args.profile,
                                   "--epochs", str(args.epochs)], capture_output=True, text=True, check=True)
-            r = json.loads(out.stdout.strip().splitlines()[-1])
-            if v not in results or r["windows_per_s"] > results[v]["windows_per_s"]:
-                results[v] = r
-    for v, r in results.items():
-        print(f"{v:5s}: {r['windows_per_s']:9.0f} windows/s  ({r['windows']} windows x {r['epochs']} epochs, "
-              f"batch {r['batch_size']}, {r['seconds']:.1f} s, {r['threads']} threads)  peak RSS {r['peak_rss_mib']:.0f} MiB")
-    ratio = results["ours"]["windows_per_s"] / results["plain"]["windows_per_s"]
-    print(f"throughput ours / plain = {ratio:.2f} (target >= 1; timings on a shared machine vary by ~10-20 %)")
-    print(f"peak memory ours {results['ours']['peak_rss_mib'] / 1024:.2f} GiB (target < 8 GiB); data: {results['ours']['data']}")
+            runs[v].append(json.loads(out.stdout.strip().splitlines()[-1]))
+    median = {v: statistics.median(r["windows_per_s"] for r in rs) for v, rs in runs.items()}
+    for v, rs in runs.items():
+        r = rs[0]
+        rates = ", ".join(f"{x['windows_per_s']:.0f}" for x in rs)
+        faults = ", ".join(f"{x['minor_faults'] / 1000:.0f}k" for x in rs)
+        print(f"{v:12s}: median {median[v]:7.0f} windows/s (rounds: {rates}; minor page faults: {faults}{' incl. building the windows' if v == 'ours' else ''})  "
+              f"peak RSS {max(x['peak_rss_mib'] for x in rs):.0f} MiB  [{r['allocator']}]")
+    r = runs["ours"][0]
+    print(f"  {r['windows']} windows x {r['epochs']} epochs, batch {r['batch_size']}, {r['threads']} thread(s); "
+          f"data: {r['data']}")
+    print(f"throughput ours / plain = {median['ours'] / median['plain']:.2f} (target >= 1)")
+    print(f"throughput ours / plain with the same allocator setting = "
+          f"{median['ours'] / median['plain_retain']:.2f} (the window gather alone)")
+    peak = max(x["peak_rss_mib"] for x in runs["ours"]) / 1024
+    print(f"peak memory ours {peak:.2f} GiB (target < 8 GiB)")
 
 
 if __name__ == "__main__":

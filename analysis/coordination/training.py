@@ -46,6 +46,7 @@ import torch
 from torch import nn
 from tqdm.auto import tqdm
 
+from ..allocator import allocator_setting, retain_freed_memory
 from .model import TARGET_CHANNELS, Channel, CoordinationLSTM, MinMaxScaler, ModelArtifact
 from .windows import WindowedTrials, trial_array
 
@@ -173,7 +174,8 @@ def fit_coordination_model(
     -------
     ModelArtifact
         ``meta`` holds ``history`` (list of ``[epoch, val_rmse_deg]``), ``best_epoch``,
-        ``best_val_rmse_deg``, ``n_train_windows``, ``train_seconds`` and the parameters.
+        ``best_val_rmse_deg``, ``n_train_windows``, ``setup_seconds`` (seeding, network and optimiser),
+        ``train_seconds`` (the epochs and their evaluations), ``windows_per_s``, ``allocator`` and the parameters.
     """
     net, fitted = fit_network(
         lambda n_in, n_out: CoordinationLSTM(n_in, hidden_size, num_layers, n_out),
@@ -261,21 +263,26 @@ def fit_network(
     if epochs < 1 or eval_every < 1 or batch_size < 1 or window < 1:
         raise ValueError("epochs, eval_every, batch_size and window must be >= 1")
     dev = default_device(device)
+    if dev.type == "cpu":
+        # the step's megabyte buffers are reused from the heap, not page-faulted in afresh (see analysis.allocator)
+        retain_freed_memory()
     train, val, in_scaler, out_scaler = prepare_windows(
         train_trials, val_trials, input_channels=input_channels, target_channels=target_channels, window=window,
         train_stride=train_stride, eval_input_scaling=eval_input_scaling, device=dev)
     span = torch.as_tensor(out_scaler.span, dtype=torch.float32, device=dev)
     lo_t = torch.as_tensor(out_scaler.minimum, dtype=torch.float32, device=dev)
 
-    t0 = time.perf_counter()
+    t_setup = time.perf_counter()
     with deterministic_torch(seed, num_threads, strict=dev.type != "cpu"):
         gen = torch.Generator(device=dev).manual_seed(seed)
         net = make_net(len(input_channels), len(target_channels)).to(dev)
+        # the first optimiser of a process imports torch._dynamo (about a second): setup, not training time
         opt = torch.optim.Adam(net.parameters(), lr=learning_rate, weight_decay=weight_decay)
         loss_fn = nn.MSELoss()
         history: list[list[float]] = []
         best = (np.inf, 0, copy.deepcopy(net.state_dict()))
         n = len(train)
+        t0 = time.perf_counter()
         for epoch in tqdm(range(1, epochs + 1), disable=not progress, desc="epochs", leave=False):
             net.train()
             order = torch.randperm(n, generator=gen, device=dev)
@@ -303,8 +310,9 @@ def fit_network(
     info = {
         "history": history, "best_epoch": best[1], "best_val_rmse_deg": float(best[0]),
         "n_train_windows": len(train), "n_val_windows": len(val) if val is not None else 0,
-        "train_seconds": seconds, "windows_per_s": len(train) * epochs / seconds if seconds > 0 else float("nan"),
-        "device": str(dev),
+        "setup_seconds": t0 - t_setup, "train_seconds": seconds,
+        "windows_per_s": len(train) * epochs / seconds if seconds > 0 else float("nan"),
+        "device": str(dev), "allocator": allocator_setting() if dev.type == "cpu" else "torch CUDA caching allocator",
         "training": {"learning_rate": learning_rate, "batch_size": batch_size, "epochs": epochs,
                      "eval_every": eval_every, "noise_std": noise_std, "weight_decay": weight_decay,
                      "seed": seed, "train_stride": train_stride, "eval_input_scaling": eval_input_scaling},

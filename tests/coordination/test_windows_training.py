@@ -181,6 +181,10 @@ def test_best_validation_epoch_is_kept_and_training_is_deterministic(tmp_path):
     assert a.meta["best_epoch"] == int(hist[hist[:, 1].argmin(), 0])
     for k in a.state_dict:
         assert torch.equal(a.state_dict[k], b.state_dict[k])
+    # the training clock covers the epochs only; setup (the first optimiser imports torch._dynamo) is apart
+    assert a.meta["setup_seconds"] >= 0 and a.meta["train_seconds"] > 0
+    assert a.meta["windows_per_s"] == pytest.approx(a.meta["n_train_windows"] * 6 / a.meta["train_seconds"])
+    assert a.meta["allocator"].startswith(("glibc mallopt", "C library default"))
     c = fit_coordination_model(train, val, **{**kw, "seed": 4})
     assert any(not torch.equal(a.state_dict[k], c.state_dict[k]) for k in a.state_dict)
     # the artefact round-trips and predicts the same
