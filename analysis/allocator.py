@@ -39,8 +39,9 @@ _lock = threading.Lock()
 _applied: tuple[int, int] | None = None
 
 
-def retain_freed_memory(mmap_threshold_bytes: int = MAX_PORTABLE_MMAP_THRESHOLD_BYTES,
-                        trim_threshold_bytes: int = 128 << 20) -> bool:
+def retain_freed_memory(
+    mmap_threshold_bytes: int = MAX_PORTABLE_MMAP_THRESHOLD_BYTES, trim_threshold_bytes: int = 128 << 20
+) -> bool:
     """Set glibc's mmap and trim thresholds for this process; True if they are now set (idempotent).
 
     Parameters
@@ -58,11 +59,13 @@ def retain_freed_memory(mmap_threshold_bytes: int = MAX_PORTABLE_MMAP_THRESHOLD_
     """
     global _applied
     if not 0 < mmap_threshold_bytes <= MAX_PORTABLE_MMAP_THRESHOLD_BYTES:
-        raise ValueError(f"mmap_threshold_bytes must be in (0, {MAX_PORTABLE_MMAP_THRESHOLD_BYTES}], "
-                         f"got {mmap_threshold_bytes}")
+        raise ValueError(
+            f"mmap_threshold_bytes must be in (0, {MAX_PORTABLE_MMAP_THRESHOLD_BYTES}], got {mmap_threshold_bytes}"
+        )
     if trim_threshold_bytes < mmap_threshold_bytes:
-        raise ValueError(f"trim_threshold_bytes ({trim_threshold_bytes}) must be >= mmap_threshold_bytes "
-                         f"({mmap_threshold_bytes})")
+        raise ValueError(
+            f"trim_threshold_bytes ({trim_threshold_bytes}) must be >= mmap_threshold_bytes ({mmap_threshold_bytes})"
+        )
     wanted = (int(mmap_threshold_bytes), int(trim_threshold_bytes))
     with _lock:
         if _applied == wanted:

@@ -69,12 +69,12 @@ MUSSEL = {
 
 def long_format(groups: dict[str, tuple[float, ...]], dv: str = "y", between: str = "group") -> pd.DataFrame:
     """``{group: values}`` -> a long DataFrame with columns ``between`` and ``dv``."""
-    return pd.DataFrame(
-        [{between: g, dv: float(v)} for g, vals in groups.items() for v in vals]
-    )
+    return pd.DataFrame([{between: g, dv: float(v)} for g, vals in groups.items() for v in vals])
 
 
-def paired_with_moments(n: int, m1: float, m2: float, sd1: float, sd2: float, r12: float) -> tuple[np.ndarray, np.ndarray]:
+def paired_with_moments(
+    n: int, m1: float, m2: float, sd1: float, sd2: float, r12: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Two paired samples whose means, SDs and correlation equal the given values exactly.
 
     Used for examples published as summary statistics: every paired t and
@@ -142,8 +142,13 @@ WORKED_EXAMPLES: tuple[WorkedExample, ...] = (
         source="Student (1908) Biometrika 6:1-25, data of Cushny & Peebles (1905); "
         "printed by R's t.test(extra ~ group, data = sleep, paired = TRUE)",
         compute=lambda: stats.paired_ttest(SLEEP_DRUG1, SLEEP_DRUG2),
-        published={"t": (-4.0621, 4), "p": (0.002833, 6), "mean_diff": (-1.58, 2),
-                   "ci95_low": (-2.4598858, 7), "ci95_high": (-0.7001142, 7)},
+        published={
+            "t": (-4.0621, 4),
+            "p": (0.002833, 6),
+            "mean_diff": (-1.58, 2),
+            "ci95_low": (-2.4598858, 7),
+            "ci95_high": (-0.7001142, 7),
+        },
     ),
     WorkedExample(
         key="movies_effect_sizes",
@@ -158,8 +163,14 @@ WORKED_EXAMPLES: tuple[WorkedExample, ...] = (
         source="NCSS Statistical Software documentation, 'Two-Sample T-Test for Equivalence' "
         "(yield example, bounds +/-110, alpha 0.025); values as tested in TOSTER's test suite",
         compute=lambda: stats.tost_ind(YIELD_A, YIELD_B, -110, 110, alpha=0.025, equal_var=True),
-        published={"mean_diff": (-8.1153846, 7), "dof": (27.0, 0), "p_lower": (0.02821, 5),
-                   "p_upper": (0.01436, 5), "ci90_low": (-112.99323, 5), "ci90_high": (96.76246, 5)},
+        published={
+            "mean_diff": (-8.1153846, 7),
+            "dof": (27.0, 0),
+            "p_lower": (0.02821, 5),
+            "p_upper": (0.01436, 5),
+            "ci90_low": (-112.99323, 5),
+            "ci90_high": (96.76246, 5),
+        },
     ),
     WorkedExample(
         key="yield_tost_ind_welch",
@@ -167,8 +178,13 @@ WORKED_EXAMPLES: tuple[WorkedExample, ...] = (
         source="NCSS Statistical Software documentation, 'Two-Sample T-Test for Equivalence' "
         "(yield example, unequal variances)",
         compute=lambda: stats.tost_ind(YIELD_A, YIELD_B, -110, 110, alpha=0.025, equal_var=False),
-        published={"dof": (19.169, 3), "p_lower": (0.03628, 5), "p_upper": (0.02002, 5),
-                   "ci90_low": (-120.27336, 5), "ci90_high": (104.04259, 5)},
+        published={
+            "dof": (19.169, 3),
+            "p_lower": (0.03628, 5),
+            "p_upper": (0.02002, 5),
+            "ci90_low": (-120.27336, 5),
+            "ci90_high": (104.04259, 5),
+        },
     ),
     WorkedExample(
         key="lakens2017_tost_paired",
@@ -177,9 +193,15 @@ WORKED_EXAMPLES: tuple[WorkedExample, ...] = (
         "(n = 65, M = 5.83 vs 5.75, SD = 1.17 vs 1.30, r = 0.745, bounds +/-0.34) as printed by "
         "TOSTER::TOSTpaired.raw; data constructed with exactly these moments",
         compute=_paired_summary_tost,
-        published={"t_lower": (3.803437, 6), "p_lower": (0.0001606103, 10), "t_upper": (-2.354508, 6),
-                   "p_upper": (0.01081349, 8), "dof": (64.0, 0),
-                   "ci90_low": (-0.1043032, 7), "ci90_high": (0.2643032, 7)},
+        published={
+            "t_lower": (3.803437, 6),
+            "p_lower": (0.0001606103, 10),
+            "t_upper": (-2.354508, 6),
+            "p_upper": (0.01081349, 8),
+            "dof": (64.0, 0),
+            "ci90_low": (-0.1043032, 7),
+            "ci90_high": (0.2643032, 7),
+        },
     ),
     WorkedExample(
         key="mussel_anova",

@@ -31,7 +31,9 @@ def summarise(index: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def flag_trials(index: pd.DataFrame, *, max_missing_pct: float, max_gap_s: float, rate_tolerance: float) -> pd.DataFrame:
+def flag_trials(
+    index: pd.DataFrame, *, max_missing_pct: float, max_gap_s: float, rate_tolerance: float
+) -> pd.DataFrame:
     """QC flags per trial: missing values, gaps, a measured rate that disagrees with the stated one, read errors."""
     out = index[["source", "subject", "activity", "trial", "status"]].copy()
     out["flag_error"] = index["status"] != "ok"
@@ -82,7 +84,12 @@ class ActivityCycles:
 
 
 def pool_cycles(
-    trials, channels: Sequence[tuple[str, str]], segmenter: CycleSegmenter, *, source: str, activity: str,
+    trials,
+    channels: Sequence[tuple[str, str]],
+    segmenter: CycleSegmenter,
+    *,
+    source: str,
+    activity: str,
     data_source: str,
 ) -> ActivityCycles:
     """Cut ``(trial, group label)`` pairs into cycles and pool them.
@@ -108,7 +115,9 @@ def pool_cycles(
         labels += [group] * full.shape[0]
         n_trials += 1
     cycles = np.concatenate(pooled) if pooled else np.empty((0, segmenter.n_points, len(channels)))
-    return ActivityCycles(source, activity, data_source, channels, cycles, np.array(labels, dtype=object), n_trials, n_rej)
+    return ActivityCycles(
+        source, activity, data_source, channels, cycles, np.array(labels, dtype=object), n_trials, n_rej
+    )
 
 
 def activity_cycles(
@@ -128,8 +137,16 @@ def activity_cycles(
     for (source, activity), sub in dataset._with_index(idx).groupby(["source", "activity"]):
         data_source = str(sub.index["data_source"].iloc[0]) if "data_source" in sub.index.columns else ""
         groups = sub.index[group_by].astype(str).tolist()
-        out.append(pool_cycles(zip(sub.trials(), groups, strict=True), channels, segmenter, source=source,
-                               activity=activity, data_source=data_source))
+        out.append(
+            pool_cycles(
+                zip(sub.trials(), groups, strict=True),
+                channels,
+                segmenter,
+                source=source,
+                activity=activity,
+                data_source=data_source,
+            )
+        )
     return out
 
 
@@ -177,8 +194,9 @@ def terrain_cycles(
     cycles = np.concatenate(pooled) if pooled else np.empty((0, segmenter.n_points, len(channels)))
     source = ",".join(sorted(idx["source"].unique())) if "source" in idx.columns else ""
     data_source = str(idx["data_source"].iloc[0]) if "data_source" in idx.columns and len(idx) else ""
-    return ActivityCycles(source, "by terrain", data_source, channels, cycles, np.array(labels, dtype=object),
-                          n_trials, n_rej)
+    return ActivityCycles(
+        source, "by terrain", data_source, channels, cycles, np.array(labels, dtype=object), n_trials, n_rej
+    )
 
 
 def compare_mean_cycles(a: ActivityCycles, b: ActivityCycles) -> pd.DataFrame:
@@ -197,8 +215,16 @@ def compare_mean_cycles(a: ActivityCycles, b: ActivityCycles) -> pd.DataFrame:
         if np.isnan(ma).all() or np.isnan(mb).all():
             continue
         rom_a, rom_b = float(np.nanmax(ma) - np.nanmin(ma)), float(np.nanmax(mb) - np.nanmin(mb))
-        rows.append({"joint": ch[0], "plane": ch[1], "r": float(np.corrcoef(ma, mb)[0, 1]), "rom_a_deg": rom_a,
-                     "rom_b_deg": rom_b, "rom_diff": (rom_a - rom_b) / rom_b if rom_b else np.nan})
+        rows.append(
+            {
+                "joint": ch[0],
+                "plane": ch[1],
+                "r": float(np.corrcoef(ma, mb)[0, 1]),
+                "rom_a_deg": rom_a,
+                "rom_b_deg": rom_b,
+                "rom_diff": (rom_a - rom_b) / rom_b if rom_b else np.nan,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -233,18 +259,24 @@ def plot_activity_overview(ac: ActivityCycles, *, ncols: int = 3):
         ax.set_ylabel("deg")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     if handles:
-        fig.legend(handles, labels, loc="outside lower center", ncols=min(4, len(labels)), title="mean ± SD over cycles")
+        fig.legend(
+            handles, labels, loc="outside lower center", ncols=min(4, len(labels)), title="mean ± SD over cycles"
+        )
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    fig.suptitle(f"{ac.source}: {ac.activity} ({ac.n_cycles} cycles, {ac.n_trials} trials; "
-                 "cycles start at left-knee flexion peaks)")
+    fig.suptitle(
+        f"{ac.source}: {ac.activity} ({ac.n_cycles} cycles, {ac.n_trials} trials; "
+        "cycles start at left-knee flexion peaks)"
+    )
     return fig
 
 
 # ----------------------------------------------------------------------------- localisation course (raw streams)
 
 
-def course_errors(course_dir, *, estimate_topic: str = "/tango/pose", truth_topic: str = "/vicon/shank") -> pd.DataFrame:
+def course_errors(
+    course_dir, *, estimate_topic: str = "/tango/pose", truth_topic: str = "/vicon/shank"
+) -> pd.DataFrame:
     """Localisation error of every course trial, read from its ROS bag through :mod:`analysis.io.poses`.
 
     ``course_dir`` holds ``trials.csv`` (written by the generate stage) and the
@@ -265,9 +297,18 @@ def course_errors(course_dir, *, estimate_topic: str = "/tango/pose", truth_topi
         aligned = align_poses(streams.estimate, streams.truth)
         d = aligned.estimate[["x_m", "y_m", "z_m"]].to_numpy() - aligned.truth[["x_m", "y_m", "z_m"]].to_numpy()
         err = np.linalg.norm(d, axis=1)
-        rows.append({"subject": r.subject_id, "speed": r.speed, "map_laps": int(r.map_laps), "trial": int(r.trial),
-                     "rmse_m": float(np.sqrt(np.mean(err**2))), "mean_m": float(err.mean()), "n": int(err.size),
-                     "bag": bag})
+        rows.append(
+            {
+                "subject": r.subject_id,
+                "speed": r.speed,
+                "map_laps": int(r.map_laps),
+                "trial": int(r.trial),
+                "rmse_m": float(np.sqrt(np.mean(err**2))),
+                "mean_m": float(err.mean()),
+                "n": int(err.size),
+                "bag": bag,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -283,8 +324,17 @@ def plot_course(scene: dict, truth: pd.DataFrame, estimate: pd.DataFrame, *, tit
     # level walking (W) usually covers everything else: draw it underneath
     for reg in sorted(scene.get("regions", []), key=lambda r: r["label"] != "W"):
         lab = reg["label"]
-        ax.add_patch(Polygon(reg["polygon"], closed=True, fc=colours.get(lab, "0.85"), ec="0.6", lw=0.5,
-                             zorder=0 if lab == "W" else 1, label=None if lab in seen else f"region {lab}"))
+        ax.add_patch(
+            Polygon(
+                reg["polygon"],
+                closed=True,
+                fc=colours.get(lab, "0.85"),
+                ec="0.6",
+                lw=0.5,
+                zorder=0 if lab == "W" else 1,
+                label=None if lab in seen else f"region {lab}",
+            )
+        )
         seen.add(lab)
     ax.plot(truth["x_m"], truth["y_m"], color=PALETTE[0], lw=1.0, label="Vicon truth (shank device)")
     ax.plot(estimate["x_m"], estimate["y_m"], color=PALETTE[3], lw=0.6, alpha=0.8, label="Tango-like estimate")
@@ -296,8 +346,14 @@ def plot_course(scene: dict, truth: pd.DataFrame, estimate: pd.DataFrame, *, tit
     return fig
 
 
-def camera_sample_frames(video, truth: pd.DataFrame, camera_start_offset_s: float, *, n_per_row: int = 4,
-                         lead_s: tuple[float, ...] = (3.0, 2.0, 1.0, 0.0)):
+def camera_sample_frames(
+    video,
+    truth: pd.DataFrame,
+    camera_start_offset_s: float,
+    *,
+    n_per_row: int = 4,
+    lead_s: tuple[float, ...] = (3.0, 2.0, 1.0, 0.0),
+):
     """Frames of a head-camera recording: level walking, and the seconds before the first stair ascent.
 
     ``video`` is a :class:`analysis.io.pupil.PupilVideo`; ``truth`` the trial's
@@ -311,7 +367,9 @@ def camera_sample_frames(video, truth: pd.DataFrame, camera_start_offset_s: floa
     t_truth = truth.index.to_numpy(dtype=float)
     onset = np.flatnonzero((terrain[1:] == "stair_ascent") & (terrain[:-1] != "stair_ascent"))
     flat = t_truth[np.isin(terrain, ["flat_corridor", "flat_classroom"])]
-    picks = [("level walking", float(flat[int(i)])) for i in np.linspace(0, flat.size - 1, n_per_row + 2)[1:-1].astype(int)]
+    picks = [
+        ("level walking", float(flat[int(i)])) for i in np.linspace(0, flat.size - 1, n_per_row + 2)[1:-1].astype(int)
+    ]
     if onset.size:
         t_on = float(t_truth[onset[0] + 1])
         picks += [(f"{lead:.0f} s before stairs" if lead else "stairs reached", t_on - lead) for lead in lead_s]
@@ -321,6 +379,6 @@ def camera_sample_frames(video, truth: pd.DataFrame, camera_start_offset_s: floa
         ax.imshow(video.frame(k))
         ax.set_title(f"{label}\nt = {t_video[k]:.1f} s", fontsize=7)
         ax.axis("off")
-    for ax in list(axes.flat)[len(picks):]:
+    for ax in list(axes.flat)[len(picks) :]:
         ax.axis("off")
     return fig

@@ -413,6 +413,8 @@ class LocalizationParams(_Section):
         if any(h <= 0 for h in self.anticipation_horizons_s):
             raise ValueError("anticipation_horizons_s must be > 0")
         return self
+
+
 # <<< localization
 
 
@@ -606,6 +608,8 @@ class CoordinationParams(_Section):
         if any(n < 1 for n in self.data_subjects) or any(not 0 < p <= 100 for p in self.data_percent):
             raise ValueError("data_subjects must be >= 1 and data_percent in (0, 100]")
         return self
+
+
 # <<< coordination
 
 
@@ -717,6 +721,8 @@ class ModesParams(_Section):
         if self.test_subject != "auto" and self.test_subject == self.new_building_subject:
             raise ValueError("test_subject and new_building_subject must differ")
         return self
+
+
 # <<< modes
 
 
@@ -815,8 +821,12 @@ class VisionParams(_Section):
     def _check(self) -> VisionParams:
         if self.backbone == "resnet18" and not self.resnet18_weights:
             # the random arm alone would be meaningless: the pretrained arm needs the file
-            raise ValueError("backbone resnet18 needs resnet18_weights (a torchvision resnet18 .pth); use auto otherwise")
+            raise ValueError(
+                "backbone resnet18 needs resnet18_weights (a torchvision resnet18 .pth); use auto otherwise"
+            )
         return self
+
+
 # <<< vision
 
 
@@ -996,6 +1006,8 @@ class RealtimeParams(_Section):
         if any(k <= 0 for k in self.gain_sweep_kp):
             raise ValueError("gain_sweep_kp: stiffnesses must be positive")
         return self
+
+
 # <<< realtime
 
 
@@ -1040,6 +1052,8 @@ class SummaryParams(_Section):
         if any("." not in key for key in self.nondeterministic):
             raise ValueError("nondeterministic keys are <chapter>.<metric key prefix>, e.g. ch5.timings_s")
         return self
+
+
 # <<< summary
 
 
@@ -1115,7 +1129,9 @@ def _deep_merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any
     return out
 
 
-def validate_section(section: str, values: dict[str, Any] | None, *, profile: str, path: str | Path = PARAMS_FILE) -> Any:
+def validate_section(
+    section: str, values: dict[str, Any] | None, *, profile: str, path: str | Path = PARAMS_FILE
+) -> Any:
     """Validate one section's values and return the typed, frozen parameter object.
 
     ``values`` may be the resolved section (as papermill injects it) or a raw
@@ -1131,7 +1147,9 @@ def validate_section(section: str, values: dict[str, Any] | None, *, profile: st
     given = resolve(values, profile, section) if values else {}
     unknown = sorted(set(given) - set(SECTIONS[section].model_fields))
     if unknown:
-        raise ParameterError(f"{section}.{unknown[0]}: unknown parameter (known: {sorted(SECTIONS[section].model_fields)})")
+        raise ParameterError(
+            f"{section}.{unknown[0]}: unknown parameter (known: {sorted(SECTIONS[section].model_fields)})"
+        )
     return _build(section, {**base, **given})
 
 

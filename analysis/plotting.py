@@ -58,7 +58,10 @@ STYLE: dict[str, object] = {
 
 
 # Fixed metadata so that re-running a notebook rewrites byte-identical PDFs.
-_METADATA: dict[str, dict] = {"png": {"Software": "prosthesis-study"}, "pdf": {"Creator": "prosthesis-study", "CreationDate": None}}
+_METADATA: dict[str, dict] = {
+    "png": {"Software": "prosthesis-study"},
+    "pdf": {"Creator": "prosthesis-study", "CreationDate": None},
+}
 
 
 def apply_style() -> None:
@@ -69,9 +72,7 @@ def apply_style() -> None:
 apply_style()
 
 
-def new_figure(
-    nrows: int = 1, ncols: int = 1, *, width_in: float = WIDTH_DOUBLE_IN, aspect: float = 0.6, **kwargs
-):
+def new_figure(nrows: int = 1, ncols: int = 1, *, width_in: float = WIDTH_DOUBLE_IN, aspect: float = 0.6, **kwargs):
     """A figure in the study's style; ``aspect`` is height / width."""
     fig, axes = plt.subplots(nrows, ncols, figsize=(width_in, width_in * aspect), layout="constrained", **kwargs)
     return fig, axes

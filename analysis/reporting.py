@@ -52,8 +52,13 @@ def jsonable(obj: Any) -> Any:
 def git_revision(root: Path = PROJECT_ROOT) -> str | None:
     """The current commit (with ``-dirty`` when the tree has changes), or ``None`` outside git."""
     try:
-        rev = subprocess.run(["git", "-C", str(root), "describe", "--always", "--dirty", "--abbrev=12"],
-                             capture_output=True, text=True, check=True, timeout=10).stdout.strip()
+        rev = subprocess.run(
+            ["git", "-C", str(root), "describe", "--always", "--dirty", "--abbrev=12"],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
     return rev or None

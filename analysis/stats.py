@@ -134,8 +134,18 @@ def paired_ttest(a: Sequence[float], b: Sequence[float], *, alpha: float = 0.05)
 
 
 def _tost_result(
-    kind: str, p_lower: float, p_upper: float, t_lower: float, t_upper: float, dof: float,
-    ci: tuple[float, float], mean_diff: float, low: float, high: float, alpha: float, n: Any,
+    kind: str,
+    p_lower: float,
+    p_upper: float,
+    t_lower: float,
+    t_upper: float,
+    dof: float,
+    ci: tuple[float, float],
+    mean_diff: float,
+    low: float,
+    high: float,
+    alpha: float,
+    n: Any,
 ) -> dict[str, Any]:
     p = max(p_lower, p_upper)
     return {
@@ -220,7 +230,9 @@ def tost_ind(
     cm = CompareMeans(DescrStatsW(a), DescrStatsW(b))
     ci = cm.tconfint_diff(alpha=2 * alpha, usevar=usevar)
     kind = "TOST independent (pooled)" if equal_var else "TOST independent (Welch)"
-    return _tost_result(kind, p1, p2, t1, t2, df1, ci, float(a.mean() - b.mean()), low, high, alpha, (int(a.size), int(b.size)))
+    return _tost_result(
+        kind, p1, p2, t1, t2, df1, ci, float(a.mean() - b.mean()), low, high, alpha, (int(a.size), int(b.size))
+    )
 
 
 def _check_columns(data: pd.DataFrame, *cols: str) -> None:
@@ -332,8 +344,13 @@ def rm_anova_twoway(data: pd.DataFrame, dv: str, within: Sequence[str], subject:
     for _, row in aov.iterrows():
         f, df1, df2 = _f(row["F"]), int(row["ddof1"]), int(row["ddof2"])
         # partial eta squared from F: SS_eff / (SS_eff + SS_err) = F df1 / (F df1 + df2)
-        eff = {"F": f, "dof_between": df1, "dof_within": df2, "p": _f(row["p_unc"]),
-               "eta2": f * df1 / (f * df1 + df2) if math.isfinite(f) else math.nan}
+        eff = {
+            "F": f,
+            "dof_between": df1,
+            "dof_within": df2,
+            "p": _f(row["p_unc"]),
+            "eta2": f * df1 / (f * df1 + df2) if math.isfinite(f) else math.nan,
+        }
         if "p_GG_corr" in aov.columns and pd.notna(row.get("p_GG_corr")):
             eff["p_gg"] = _f(row["p_GG_corr"])
         out[str(row["Source"])] = eff
@@ -372,9 +389,7 @@ def tukey_hsd(data: pd.DataFrame, dv: str, between: str, *, alpha: float = 0.05)
     return pd.DataFrame(rows, columns=["A", "B", "diff", "ci_low", "ci_high", "p_adj"])
 
 
-def pairwise_paired(
-    data: pd.DataFrame, dv: str, within: str, subject: str, padjust: str = "holm"
-) -> pd.DataFrame:
+def pairwise_paired(data: pd.DataFrame, dv: str, within: str, subject: str, padjust: str = "holm") -> pd.DataFrame:
     """Paired t-tests between all levels of a within-subject factor, p-values adjusted.
 
     For repeated-measures designs, where Tukey HSD (independent groups) does
@@ -401,8 +416,19 @@ def pairwise_paired(
     rows = []
     for la, lb in combinations(levels, 2):
         r = paired_ttest(wide[la], wide[lb])
-        rows.append({"A": la, "B": lb, "mean_diff": r["mean_diff"], "t": r["t"], "dof": r["dof"],
-                     "p_unc": r["p"], "d_z": r["d_z"], "d_av": r["d_av"], "n": r["n"]})
+        rows.append(
+            {
+                "A": la,
+                "B": lb,
+                "mean_diff": r["mean_diff"],
+                "t": r["t"],
+                "dof": r["dof"],
+                "p_unc": r["p"],
+                "d_z": r["d_z"],
+                "d_av": r["d_av"],
+                "n": r["n"],
+            }
+        )
     out = pd.DataFrame(rows)
     method = {"bonf": "bonferroni", "none": None}.get(padjust, padjust)
     out["p_adj"] = multipletests(out["p_unc"], method=method)[1] if method else out["p_unc"]
@@ -450,7 +476,7 @@ def results_table(results: Iterable[tuple[str, Mapping[str, Any]]] | Mapping[str
         row["p_upper"] = r.get("p_upper", np.nan)
         row["estimate"] = r.get("mean_diff", np.nan)
         ci = r.get("ci90") or r.get("ci95")
-        row["ci_low"], row["ci_high"] = (ci if ci is not None else (np.nan, np.nan))
+        row["ci_low"], row["ci_high"] = ci if ci is not None else (np.nan, np.nan)
         row["ci_level"] = r.get("ci_level", 0.95 if "ci95" in r else np.nan)
         for k in _EFFECT_KEYS:
             row[k] = r.get(k, np.nan)

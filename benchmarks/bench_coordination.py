@@ -39,8 +39,14 @@ def _cohort_frames():
     except (FileNotFoundError, ValueError):
         rng = np.random.default_rng(0)
         t = np.arange(60 * 180) / 60
-        frames = [pd.DataFrame(20 * np.sin(2 * np.pi * t[:, None] + rng.uniform(0, 6, len(JOINTS) * 3)),
-                               index=t, columns=kinematics_columns(JOINTS)) for _ in range(14)]
+        frames = [
+            pd.DataFrame(
+                20 * np.sin(2 * np.pi * t[:, None] + rng.uniform(0, 6, len(JOINTS) * 3)),
+                index=t,
+                columns=kinematics_columns(JOINTS),
+            )
+            for _ in range(14)
+        ]
         return frames, "synthetic stand-in (no ingested data)"
 
 
@@ -61,11 +67,22 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
         torch.set_num_threads(int(tr["num_threads"]))
     if which == "ours":
         f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-        art = fit_coordination_model(frames, [], input_channels=channels, hidden_size=tr["hidden_size"],
-                                     num_layers=tr["num_layers"], learning_rate=tr["learning_rate"],
-                                     batch_size=tr["batch_size"], epochs=epochs, eval_every=epochs,
-                                     noise_std=tr["noise_std"], seed=0, device=tr["device"],
-                                     num_threads=tr["num_threads"], **kw)
+        art = fit_coordination_model(
+            frames,
+            [],
+            input_channels=channels,
+            hidden_size=tr["hidden_size"],
+            num_layers=tr["num_layers"],
+            learning_rate=tr["learning_rate"],
+            batch_size=tr["batch_size"],
+            epochs=epochs,
+            eval_every=epochs,
+            noise_std=tr["noise_std"],
+            seed=0,
+            device=tr["device"],
+            num_threads=tr["num_threads"],
+            **kw,
+        )
         n = art.meta["n_train_windows"]
         seconds = art.meta["train_seconds"]
         faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
@@ -75,8 +92,9 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
         if which == "plain_retain":  # the plain loop with the allocator setting fit_coordination_model makes
             retain_freed_memory()
 
-        train, _, _, _ = prepare_windows(frames, [], input_channels=channels, target_channels=TARGET_CHANNELS,
-                                         device="cpu", **kw)
+        train, _, _, _ = prepare_windows(
+            frames, [], input_channels=channels, target_channels=TARGET_CHANNELS, device="cpu", **kw
+        )
         x, y = train.batch(torch.arange(len(train)))  # materialised: (n, L, C) and (n, 2)
         x, y = x.clone(), y.clone()
         del train
@@ -93,7 +111,7 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
         for _ in range(epochs):
             order = torch.randperm(n, device=dev)
             for lo in range(0, n, bs):
-                idx = order[lo:lo + bs]
+                idx = order[lo : lo + bs]
                 xb = x[idx]
                 xb = xb + tr["noise_std"] * torch.randn_like(xb)
                 opt.zero_grad(set_to_none=True)
@@ -103,9 +121,19 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
         seconds = time.perf_counter() - t0
         faults = resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    return {"variant": which, "windows": n, "epochs": epochs, "batch_size": tr["batch_size"], "seconds": seconds,
-            "windows_per_s": n * epochs / seconds, "peak_rss_mib": peak_mib, "data": source,
-            "threads": torch.get_num_threads(), "minor_faults": faults, "allocator": allocator_setting()}
+    return {
+        "variant": which,
+        "windows": n,
+        "epochs": epochs,
+        "batch_size": tr["batch_size"],
+        "seconds": seconds,
+        "windows_per_s": n * epochs / seconds,
+        "peak_rss_mib": peak_mib,
+        "data": source,
+        "threads": torch.get_num_threads(),
+        "minor_faults": faults,
+        "allocator": allocator_setting(),
+    }
 
 
 VARIANTS = ("ours", "plain", "plain_retain")
@@ -124,22 +152,32 @@ def main() -> None:
     runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
     for _ in range(args.rounds):  # alternate the variants, each in a fresh process (shared-machine noise)
         for v in VARIANTS:
-            out = subprocess.run([sys.executable, __file__, "--variant", v, "--profile", args.profile,
-                                  "--epochs", str(args.epochs)], capture_output=True, text=True, check=True)
+            out = subprocess.run(
+                [sys.executable, __file__, "--variant", v, "--profile", args.profile, "--epochs", str(args.epochs)],
+                capture_output=True,
+                text=True,
+                check=True,
+            )
             runs[v].append(json.loads(out.stdout.strip().splitlines()[-1]))
     median = {v: statistics.median(r["windows_per_s"] for r in rs) for v, rs in runs.items()}
     for v, rs in runs.items():
         r = rs[0]
         rates = ", ".join(f"{x['windows_per_s']:.0f}" for x in rs)
         faults = ", ".join(f"{x['minor_faults'] / 1000:.0f}k" for x in rs)
-        print(f"{v:12s}: median {median[v]:7.0f} windows/s (rounds: {rates}; minor page faults: {faults}{' incl. building the windows' if v == 'ours' else ''})  "
-              f"peak RSS {max(x['peak_rss_mib'] for x in rs):.0f} MiB  [{r['allocator']}]")
+        print(
+            f"{v:12s}: median {median[v]:7.0f} windows/s (rounds: {rates}; minor page faults: {faults}{' incl. building the windows' if v == 'ours' else ''})  "
+            f"peak RSS {max(x['peak_rss_mib'] for x in rs):.0f} MiB  [{r['allocator']}]"
+        )
     r = runs["ours"][0]
-    print(f"  {r['windows']} windows x {r['epochs']} epochs, batch {r['batch_size']}, {r['threads']} thread(s); "
-          f"data: {r['data']}")
+    print(
+        f"  {r['windows']} windows x {r['epochs']} epochs, batch {r['batch_size']}, {r['threads']} thread(s); "
+        f"data: {r['data']}"
+    )
     print(f"throughput ours / plain = {median['ours'] / median['plain']:.2f} (target >= 1)")
-    print(f"throughput ours / plain with the same allocator setting = "
-          f"{median['ours'] / median['plain_retain']:.2f} (the window gather alone)")
+    print(
+        f"throughput ours / plain with the same allocator setting = "
+        f"{median['ours'] / median['plain_retain']:.2f} (the window gather alone)"
+    )
     peak = max(x["peak_rss_mib"] for x in runs["ours"]) / 1024
     print(f"peak memory ours {peak:.2f} GiB (target < 8 GiB)")
 

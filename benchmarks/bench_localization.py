@@ -44,26 +44,42 @@ def main() -> None:
     t0 = time.perf_counter()
     for _ in range(reps):
         match_transitions(true_tr, est_tr, max_lag_s=1.0)
-    print(f"transition matching:     {1000 * (time.perf_counter() - t0) / reps:6.2f} ms per 1-min trial "
-          f"({len(true_tr)} true, {len(est_tr)} estimated)")
+    print(
+        f"transition matching:     {1000 * (time.perf_counter() - t0) / reps:6.2f} ms per 1-min trial "
+        f"({len(true_tr)} true, {len(est_tr)} estimated)"
+    )
 
-    P = params.validate_section("localization", params.stage_parameters("localization", profile="default")[
-        "localization"], profile="default")
+    P = params.validate_section(
+        "localization", params.stage_parameters("localization", profile="default")["localization"], profile="default"
+    )
     c = P.cnn
     xyz = np.cumsum(rng.normal(0, 0.02, (3 * 3600, 3)), axis=0)
     w = make_windows(xyz, P.window)[:: P.train_stride]
     lab = np.array(CLASSES)[rng.integers(0, 5, len(w))]
-    clf = TimeHistoryClassifier(CLASSES, window=P.window, channels=tuple(c.channels), kernel_size=c.kernel_size,
-                                hidden_size=c.hidden_size, dropout=c.dropout, epochs=c.epochs, batch_size=c.batch_size,
-                                learning_rate=c.learning_rate, seed=0, device=c.device, n_threads=P.n_threads)
+    clf = TimeHistoryClassifier(
+        CLASSES,
+        window=P.window,
+        channels=tuple(c.channels),
+        kernel_size=c.kernel_size,
+        hidden_size=c.hidden_size,
+        dropout=c.dropout,
+        epochs=c.epochs,
+        batch_size=c.batch_size,
+        learning_rate=c.learning_rate,
+        seed=0,
+        device=c.device,
+        n_threads=P.n_threads,
+    )
     TimeHistoryClassifier(CLASSES, window=P.window, epochs=1, n_threads=P.n_threads).fit(w[:256], lab[:256])  # warm-up
     t0 = time.perf_counter()
     clf.fit(w, lab)
     fit_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     clf.predict(make_windows(xyz[:3600], P.window))
-    print(f"CNN fold (default size): fit {fit_s:5.2f} s on {len(w)} windows x {c.epochs} epochs, "
-          f"predict a 1-min trial {1000 * (time.perf_counter() - t0):5.1f} ms")
+    print(
+        f"CNN fold (default size): fit {fit_s:5.2f} s on {len(w)} windows x {c.epochs} epochs, "
+        f"predict a 1-min trial {1000 * (time.perf_counter() - t0):5.1f} ms"
+    )
 
 
 if __name__ == "__main__":

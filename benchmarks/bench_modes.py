@@ -53,8 +53,11 @@ def _base_cycles() -> tuple[np.ndarray, str]:
     except (FileNotFoundError, KeyError, ValueError):
         pass
     pct = np.linspace(0, 1, 101)
-    shapes = [10 + 50 * np.exp(-(((pct - 0.5) / 0.1) ** 2)), 20 + 75 * np.exp(-(((pct - 0.5) / 0.12) ** 2)),
-              30 + 65 * np.exp(-(((pct - 0.45) / 0.2) ** 2))]
+    shapes = [
+        10 + 50 * np.exp(-(((pct - 0.5) / 0.1) ** 2)),
+        20 + 75 * np.exp(-(((pct - 0.5) / 0.12) ** 2)),
+        30 + 65 * np.exp(-(((pct - 0.45) / 0.2) ** 2)),
+    ]
     return np.vstack(shapes), "three parametric knee patterns"
 
 
@@ -122,9 +125,14 @@ def main(argv: list[str] | None = None) -> int:
         dtw_distance_matrix(X[:n_dtw], window=window)
     dt = t.cpu_s
     pairs = n_dtw * (n_dtw - 1) / 2
-    out["dtw"] = {"n_cycles": n_dtw, "window": window, "matrix": t.report(), "cpu_us_per_pair": dt / pairs * 1e6,
-                  "extrapolated_full_matrix_cpu_s": dt / pairs * args.n * (args.n - 1) / 2,
-                  "full_matrix_mib": args.n**2 * 8 / 2**20}
+    out["dtw"] = {
+        "n_cycles": n_dtw,
+        "window": window,
+        "matrix": t.report(),
+        "cpu_us_per_pair": dt / pairs * 1e6,
+        "extrapolated_full_matrix_cpu_s": dt / pairs * args.n * (args.n - 1) / 2,
+        "full_matrix_mib": args.n**2 * 8 / 2**20,
+    }
     out["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps(out, indent=1))
     return 0

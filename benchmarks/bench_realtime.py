@@ -45,9 +45,17 @@ def _model():
     torch.manual_seed(0)
     ch = INPUT_SETS["full_body"]
     net = CoordinationLSTM(len(ch), 64, 2, len(TARGET_CHANNELS))
-    art = ModelArtifact(net.state_dict(), net.config(), ch, TARGET_CHANNELS, 10, 60.0,
-                        MinMaxScaler(np.full(len(ch), -90.0), np.full(len(ch), 90.0)),
-                        MinMaxScaler(np.array([0.0, -20.0]), np.array([70.0, 20.0])), "synthetic cohort")
+    art = ModelArtifact(
+        net.state_dict(),
+        net.config(),
+        ch,
+        TARGET_CHANNELS,
+        10,
+        60.0,
+        MinMaxScaler(np.full(len(ch), -90.0), np.full(len(ch), 90.0)),
+        MinMaxScaler(np.array([0.0, -20.0]), np.array([70.0, 20.0])),
+        "synthetic cohort",
+    )
     return art, "random weights, dissertation size"
 
 
@@ -77,8 +85,8 @@ def bench_per_frame(n_frames: int = 3000) -> None:
         times[i] = time.perf_counter() - t0
         cpu[i] = time.thread_time() - c0
     ctl.shutdown()
-    logged = ctl.frame_log()["compute_ms"].to_numpy()[art.window:]
-    tick_ms = 1000 * times[art.window:]
+    logged = ctl.frame_log()["compute_ms"].to_numpy()[art.window :]
+    tick_ms = 1000 * times[art.window :]
     c = art.config
     macs = lstm_macs(c["n_inputs"], c["hidden_size"], c["num_layers"], art.window, c["n_outputs"])
     x = torch.rand(1024, art.window, c["n_inputs"])
@@ -92,16 +100,24 @@ def bench_per_frame(n_frames: int = 3000) -> None:
         batched_ms = 1000 * (time.perf_counter() - t0) / (reps * len(x))
     p50, p99, mx = np.percentile(logged, 50), np.percentile(logged, 99), logged.max()
     print(f"model: {what}; {c['num_layers']} x {c['hidden_size']} LSTM, {c['n_inputs']} inputs, window {art.window}")
-    print(f"per-frame compute (buffer update -> command), {len(logged)} frames: p50 {p50:.3f} ms, p99 {p99:.3f} ms, "
-          f"max {mx:.3f} ms  [target p99 <= 1 ms: {'met' if p99 <= 1.0 else 'NOT met'}]")
-    cpu_ms = 1000 * cpu[art.window:]
-    print(f"CPU time of the whole tick (excludes time the OS gave the core to others): p50 "
-          f"{np.percentile(cpu_ms, 50):.3f} ms, p99 {np.percentile(cpu_ms, 99):.3f} ms")
-    print(f"whole control tick incl. plant simulation: p50 {np.percentile(tick_ms, 50):.3f} ms, "
-          f"p99 {np.percentile(tick_ms, 99):.3f} ms")
-    print(f"model arithmetic: {macs / 1e6:.2f} M multiply-adds per window; batched (1024 windows) "
-          f"{batched_ms * 1000:.1f} us per window = {2 * macs / (batched_ms / 1000) / 1e9:.1f} GFLOP/s; "
-          f"per-frame p50 is {p50 / batched_ms:.1f} x the batched arithmetic time")
+    print(
+        f"per-frame compute (buffer update -> command), {len(logged)} frames: p50 {p50:.3f} ms, p99 {p99:.3f} ms, "
+        f"max {mx:.3f} ms  [target p99 <= 1 ms: {'met' if p99 <= 1.0 else 'NOT met'}]"
+    )
+    cpu_ms = 1000 * cpu[art.window :]
+    print(
+        f"CPU time of the whole tick (excludes time the OS gave the core to others): p50 "
+        f"{np.percentile(cpu_ms, 50):.3f} ms, p99 {np.percentile(cpu_ms, 99):.3f} ms"
+    )
+    print(
+        f"whole control tick incl. plant simulation: p50 {np.percentile(tick_ms, 50):.3f} ms, "
+        f"p99 {np.percentile(tick_ms, 99):.3f} ms"
+    )
+    print(
+        f"model arithmetic: {macs / 1e6:.2f} M multiply-adds per window; batched (1024 windows) "
+        f"{batched_ms * 1000:.1f} us per window = {2 * macs / (batched_ms / 1000) / 1e9:.1f} GFLOP/s; "
+        f"per-frame p50 is {p50 / batched_ms:.1f} x the batched arithmetic time"
+    )
 
 
 def bench_parse(n: int = 200_000) -> None:
@@ -117,7 +133,9 @@ def bench_parse(n: int = 200_000) -> None:
 
 
 def main() -> None:
-    print(f"pinned to {_one_core()}, torch threads {torch.get_num_threads()} (timings on a shared machine vary with load)")
+    print(
+        f"pinned to {_one_core()}, torch threads {torch.get_num_threads()} (timings on a shared machine vary with load)"
+    )
     bench_parse()
     bench_per_frame()
 

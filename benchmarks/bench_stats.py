@@ -29,8 +29,16 @@ def main() -> None:
     print(f"tost_paired:   {_rate(lambda: stats.tost_paired(a, b, -3, 3), 200):8.0f} tests/s")
     n_sim = 40_000
     t0 = time.perf_counter()
-    methods.simulate_tost_paired(n_subjects=10, sd_diff=2.0, true_diffs=np.arange(0, 4.51, 0.25), n_simulations=n_sim,
-                                 low=-3, high=3, alpha=0.05, seed=1)
+    methods.simulate_tost_paired(
+        n_subjects=10,
+        sd_diff=2.0,
+        true_diffs=np.arange(0, 4.51, 0.25),
+        n_simulations=n_sim,
+        low=-3,
+        high=3,
+        alpha=0.05,
+        seed=1,
+    )
     dt = time.perf_counter() - t0
     print(f"TOST simulation (19 x {n_sim} studies, full profile): {dt:.2f} s = {19 * n_sim / dt:,.0f} studies/s")
 

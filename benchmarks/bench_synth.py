@@ -29,8 +29,10 @@ def main() -> int:
             t2 = time.perf_counter()
             x = gen.hd.duration_s / (t2 - t0)
             worst = min(worst, x)
-            print(f"{activity:18s} {gen.hd.duration_s / 60:5.1f} min: generate {t1 - t0:5.2f} s, "
-                  f"write 2 x MVNX {t2 - t1:5.2f} s -> {x:6.0f}x real time on one core")
+            print(
+                f"{activity:18s} {gen.hd.duration_s / 60:5.1f} min: generate {t1 - t0:5.2f} s, "
+                f"write 2 x MVNX {t2 - t1:5.2f} s -> {x:6.0f}x real time on one core"
+            )
     ok = worst >= TARGET_X_REAL_TIME
     print(f"slowest: {worst:.0f}x real time (target {TARGET_X_REAL_TIME:.0f}x): {'ok' if ok else 'BELOW TARGET'}")
     return 0 if ok else 1

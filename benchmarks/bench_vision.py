@@ -45,15 +45,38 @@ def main() -> None:
             print(f"features  {arch:18s} {size:4d} px: {n / dt:8.1f} frames/s")
     feats = rng.normal(size=(5000, 1280)).astype(np.float32)
     labels = rng.integers(0, 3, 5000)
-    dt = _timed(lambda: fit_head(feats, labels, n_classes=3, epochs=40, learning_rate=1e-3, batch_size=256, seed=0,
-                                 device=device))
+    dt = _timed(
+        lambda: fit_head(
+            feats, labels, n_classes=3, epochs=40, learning_rate=1e-3, batch_size=256, seed=0, device=device
+        )
+    )
     print(f"head      40 epochs on 5000 x 1280 features: {dt:6.2f} s = {40 * 5000 / dt:,.0f} frames/s")
     bb = build_backbone("efficientnet_lite0", pretrained=True, seed=0)
-    head = fit_head(extract_features(bb, frames, image_size=96, device=device), rng.integers(0, 3, n), n_classes=3,
-                    epochs=1, learning_rate=1e-3, batch_size=64, seed=0, device=device)
+    head = fit_head(
+        extract_features(bb, frames, image_size=96, device=device),
+        rng.integers(0, 3, n),
+        n_classes=3,
+        epochs=1,
+        learning_rate=1e-3,
+        batch_size=64,
+        seed=0,
+        device=device,
+    )
     m = 64 if args.quick else 128
-    dt = _timed(lambda: fine_tune(bb, head, frames[:m], rng.integers(0, 3, m), image_size=96, epochs=1,
-                                  learning_rate=1e-4, batch_size=32, seed=0, device=device))
+    dt = _timed(
+        lambda: fine_tune(
+            bb,
+            head,
+            frames[:m],
+            rng.integers(0, 3, m),
+            image_size=96,
+            epochs=1,
+            learning_rate=1e-4,
+            batch_size=32,
+            seed=0,
+            device=device,
+        )
+    )
     print(f"fine-tune efficientnet_lite0 96 px, 1 epoch: {m / dt:8.1f} frames/s")
 
 

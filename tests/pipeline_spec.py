@@ -67,8 +67,9 @@ def _substitute(obj, variables: dict):
 def _stage(name: str, s: dict, variables: dict) -> Stage:
     s = _substitute(s, variables)
     cmd = s["cmd"] if isinstance(s["cmd"], str) else " && ".join(s["cmd"])
-    return Stage(name, cmd, _names(s.get("deps")), _names(s.get("params")), _names(s.get("outs")),
-                 _names(s.get("metrics")))
+    return Stage(
+        name, cmd, _names(s.get("deps")), _names(s.get("params")), _names(s.get("outs")), _names(s.get("metrics"))
+    )
 
 
 def load_dvc() -> tuple[dict, dict[str, Stage]]:

@@ -10,8 +10,9 @@ import pytest
 
 from analysis.allocator import MAX_PORTABLE_MMAP_THRESHOLD_BYTES, allocator_setting, retain_freed_memory
 
-glibc_only = pytest.mark.skipif(platform.system() != "Linux" or platform.libc_ver()[0] != "glibc",
-                                reason="mallopt is glibc's")
+glibc_only = pytest.mark.skipif(
+    platform.system() != "Linux" or platform.libc_ver()[0] != "glibc", reason="mallopt is glibc's"
+)
 
 # Allocates 64 blocks of 1 MiB, frees them, allocates them again and prints the minor page faults of the
 # second round. Under glibc's defaults the first round is mmapped and unmapped, and the second round grows
@@ -51,11 +52,14 @@ def test_setting_is_applied_once_and_reported():
     assert allocator_setting() == "glibc mallopt: mmap threshold 32 MiB, trim threshold 128 MiB"
 
 
-@pytest.mark.parametrize("mmap, trim, match", [
-    (0, 1 << 30, "mmap_threshold_bytes"),
-    (MAX_PORTABLE_MMAP_THRESHOLD_BYTES + 1, 1 << 30, "mmap_threshold_bytes"),
-    (1 << 20, 1 << 10, "trim_threshold_bytes"),
-])
+@pytest.mark.parametrize(
+    "mmap, trim, match",
+    [
+        (0, 1 << 30, "mmap_threshold_bytes"),
+        (MAX_PORTABLE_MMAP_THRESHOLD_BYTES + 1, 1 << 30, "mmap_threshold_bytes"),
+        (1 << 20, 1 << 10, "trim_threshold_bytes"),
+    ],
+)
 def test_bad_thresholds_are_refused(mmap, trim, match):
     with pytest.raises(ValueError, match=match):
         retain_freed_memory(mmap, trim)

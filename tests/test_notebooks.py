@@ -50,10 +50,20 @@ def _smoke_command(cmd: str) -> str:
 def test_stage_runs_on_the_smoke_profile(stage, smoke_root):
     if any(d.startswith("../shared") for d in stage.deps) and not SHARED_DATA_DIR.is_dir():
         pytest.skip(f"stage {stage.name} reads ../shared, which is absent here")
-    env = dict(os.environ, STUDY_OUTPUT_ROOT=str(smoke_root), MPLBACKEND="Agg",
-               PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
-    proc = subprocess.run(["bash", "-c", f"set -o pipefail; {_smoke_command(stage.cmd)}"], cwd=smoke_root, env=env,
-                          capture_output=True, text=True, timeout=SMOKE_TIMEOUT_S)
+    env = dict(
+        os.environ,
+        STUDY_OUTPUT_ROOT=str(smoke_root),
+        MPLBACKEND="Agg",
+        PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
+    )
+    proc = subprocess.run(
+        ["bash", "-c", f"set -o pipefail; {_smoke_command(stage.cmd)}"],
+        cwd=smoke_root,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=SMOKE_TIMEOUT_S,
+    )
     assert proc.returncode == 0, f"stage {stage.name} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-6000:]}"
 
     for out in stage.all_outputs:
@@ -73,6 +83,8 @@ def test_stage_runs_on_the_smoke_profile(stage, smoke_root):
     if executed_outs:
         executed = nbformat.read(smoke_root / executed_outs[0], as_version=4)
         injected = [c for c in executed.cells if "injected-parameters" in c.metadata.get("tags", [])]
-        assert len(injected) == 1 and 'profile = "smoke"' in injected[0].source, "the executed notebook records its parameters"
+        assert len(injected) == 1 and 'profile = "smoke"' in injected[0].source, (
+            "the executed notebook records its parameters"
+        )
         errors = [o for c in executed.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
         assert not errors

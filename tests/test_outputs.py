@@ -75,6 +75,7 @@ def test_save_figure_pdf_is_reproducible(tmp_path):
         fig, ax = plotting.new_figure()
         ax.plot([0, 1, 2], [1, 0, 1])
         return plotting.save_figure(fig, "r", root=root, formats=("pdf",))[0].read_bytes()
+
     assert make(tmp_path / "a") == make(tmp_path / "b")
 
 
@@ -87,18 +88,28 @@ def test_save_figure_rejects_extensions(tmp_path):
 
 def test_style_is_applied_and_headless():
     import matplotlib
+
     assert matplotlib.get_backend().lower() == "agg"
     assert plt.rcParams["axes.spines.top"] is False
 
 
 def test_write_metrics_states_source_profile_and_parameters(tmp_path):
     import numpy as np
-    p = reporting.write_metrics("ch", {"rmse_deg": np.float32(1.5), "ok": np.bool_(True), "ci": (1, 2),
-                                       "missing": float("nan")},
-                                data_source="synthetic cohort", profile="smoke", parameters={"seed": 3}, root=tmp_path)
+
+    p = reporting.write_metrics(
+        "ch",
+        {"rmse_deg": np.float32(1.5), "ok": np.bool_(True), "ci": (1, 2), "missing": float("nan")},
+        data_source="synthetic cohort",
+        profile="smoke",
+        parameters={"seed": 3},
+        root=tmp_path,
+    )
     m = json.loads(p.read_text())
-    assert m == {"data_source": "synthetic cohort", "profile": "smoke",
-                 "metrics": {"rmse_deg": 1.5, "ok": True, "ci": [1, 2], "missing": None}}
+    assert m == {
+        "data_source": "synthetic cohort",
+        "profile": "smoke",
+        "metrics": {"rmse_deg": 1.5, "ok": True, "ci": [1, 2], "missing": None},
+    }
     prov = json.loads((tmp_path / "ch" / "provenance.json").read_text())
     assert prov["parameters"] == {"seed": 3} and prov["profile"] == "smoke"
     with pytest.raises(ValueError, match="data_source"):

@@ -15,16 +15,34 @@ from tests.gaitlike import gait_trial
 
 
 def _index(**over):
-    base = dict(source="s", subject="1", activity="walk", trial="1", status="ok", data_source="synthetic cohort",
-                duration_s=60.0, sampling_rate_hz=60.0, measured_rate_hz=60.0, missing_pct=0.0, max_gap_s=0.0,
-                n_joints=22)
+    base = dict(
+        source="s",
+        subject="1",
+        activity="walk",
+        trial="1",
+        status="ok",
+        data_source="synthetic cohort",
+        duration_s=60.0,
+        sampling_rate_hz=60.0,
+        measured_rate_hz=60.0,
+        missing_pct=0.0,
+        max_gap_s=0.0,
+        n_joints=22,
+    )
     return {**base, **over}
 
 
 def test_summary_and_flags():
-    idx = pd.DataFrame([_index(), _index(subject="2", missing_pct=5.0), _index(subject="3", max_gap_s=0.5),
-                        _index(subject="4", measured_rate_hz=50.0), _index(activity="stairs", duration_s=120.0),
-                        _index(subject="5", status="error: bad", duration_s=np.nan)])
+    idx = pd.DataFrame(
+        [
+            _index(),
+            _index(subject="2", missing_pct=5.0),
+            _index(subject="3", max_gap_s=0.5),
+            _index(subject="4", measured_rate_hz=50.0),
+            _index(activity="stairs", duration_s=120.0),
+            _index(subject="5", status="error: bad", duration_s=np.nan),
+        ]
+    )
     s = overview.summarise(idx).set_index("activity")
     assert s.loc["walk", "n_trials"] == 4 and s.loc["walk", "minutes"] == pytest.approx(4.0)
     assert s.loc["stairs", "minutes"] == pytest.approx(2.0)
@@ -39,8 +57,9 @@ def test_pooled_cycles_per_activity_and_figure(tmp_path):
         write_lab_trial(gait_trial(duration_s=8, seed=s, subject=f"P{s}", activity="walk"), raw)
         write_lab_trial(gait_trial(duration_s=8, seed=s, stride_s=0.75, subject=f"P{s}", activity="run"), raw)
     out = tmp_path / "interim"
-    ingest_source("lab", {"layout": "lab", "root": str(raw)}, out_root=out, max_trials=None, on_error="raise",
-                  gap_factor=1.5)
+    ingest_source(
+        "lab", {"layout": "lab", "root": str(raw)}, out_root=out, max_trials=None, on_error="raise", gap_factor=1.5
+    )
     channels = [("jRightKnee", "Sagittal"), ("jRightHip", "Sagittal"), ("jRightWrist", "Sagittal")]
     acs = {a.activity: a for a in overview.activity_cycles(InterimDataset(out), channels, CycleSegmenter())}
     assert set(acs) == {"walk", "run"}

@@ -92,8 +92,12 @@ def test_single_overrides_are_merged_with_the_file(raw):
 
 
 def test_cli_prints_yaml_that_papermill_reads_with_types_intact(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "analysis.params", "methods", "--profile", "smoke"],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "analysis.params", "methods", "--profile", "smoke"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     loaded = yaml.safe_load(out)  # papermill -y parses with yaml.safe_load
     assert loaded == params.stage_parameters("methods", profile="smoke")
     assert isinstance(loaded["methods"]["seed"], int) and isinstance(loaded["methods"]["alpha"], float)
@@ -107,8 +111,11 @@ def test_strings_that_look_like_numbers_stay_strings():
 def test_cli_reports_errors_with_exit_code_2(tmp_path, raw):
     bad = json.loads(json.dumps(raw))
     bad["methods"]["alpha"] = 2
-    proc = subprocess.run([sys.executable, "-m", "analysis.params", "methods", "--params", str(_write(tmp_path, bad))],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "analysis.params", "methods", "--params", str(_write(tmp_path, bad))],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2 and "methods.alpha" in proc.stderr
 
 

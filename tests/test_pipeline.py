@@ -48,7 +48,7 @@ def test_notebook_stage_runs_papermill_as_required(stage):
     assert re.search(r"--execution-timeout \d+", cmd)
     assert stage.section, "parameters come from `python -m analysis.params <section>` as YAML (-y)"
     assert re.search(r'-y "\$\(python -m analysis\.params \w+\)"', cmd)
-    papermill_call = cmd[cmd.index("papermill "):].split("&&")[0]
+    papermill_call = cmd[cmd.index("papermill ") :].split("&&")[0]
     assert not re.search(r"\s(-p|--parameters|-r|--parameters_raw)\s", papermill_call), "never papermill -p"
     # executed to a temporary name, then renamed
     m = re.search(r"papermill \S+ (reports/\S+) ", cmd)

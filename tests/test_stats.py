@@ -89,7 +89,11 @@ def test_tukey_reproduces_nist_headache_example():
     t = stats.tukey_hsd(methods.long_format(methods.HEADACHE), "y", "group").set_index(["A", "B"])
     assert list(t.index) == [("1", "2"), ("1", "3"), ("2", "3")]
     r12, r13, r23 = t.loc[("1", "2")], t.loc[("1", "3")], t.loc[("2", "3")]
-    assert r12["diff"] == pytest.approx(-4.6) and r23["diff"] == pytest.approx(4.34) and r13["diff"] == pytest.approx(-0.26)
+    assert (
+        r12["diff"] == pytest.approx(-4.6)
+        and r23["diff"] == pytest.approx(4.34)
+        and r13["diff"] == pytest.approx(-0.26)
+    )
     assert (round(-r12["ci_high"], 3), round(-r12["ci_low"], 3)) == (0.951, 8.249)
     assert (round(r23["ci_low"], 3), round(r23["ci_high"], 3)) == (0.691, 7.989)
     assert (round(-r13["ci_high"], 3), round(-r13["ci_low"], 3)) == (-3.389, 3.909)
@@ -274,7 +278,9 @@ def test_results_table_and_markdown():
 
 # ---------------------------------------------------------------- simulation
 def test_simulation_is_seeded_and_uses_the_same_tests():
-    kw = dict(n_subjects=10, sd_diff=2.0, true_diffs=np.array([0.0, 3.0]), n_simulations=400, low=-3, high=3, alpha=0.05)
+    kw = dict(
+        n_subjects=10, sd_diff=2.0, true_diffs=np.array([0.0, 3.0]), n_simulations=400, low=-3, high=3, alpha=0.05
+    )
     a = methods.simulate_tost_paired(seed=5, **kw)
     b = methods.simulate_tost_paired(seed=5, **kw)
     c = methods.simulate_tost_paired(seed=6, **kw)
@@ -288,6 +294,7 @@ def test_simulation_is_seeded_and_uses_the_same_tests():
     d = rng.normal(1.0, 2.0, 10)
     r = stats.tost_paired(d, np.zeros(10), -3, 3)
     from statsmodels.stats.weightstats import DescrStatsW
+
     p_low = DescrStatsW(d[:, None]).ttest_mean(-3, alternative="larger")[1][0]
     assert p_low == pytest.approx(r["p_lower"])
 
@@ -301,8 +308,9 @@ def rm2_data():
         offset = rng.normal(0, 1.0)
         for m, m_eff in (("MAP1", 1.0), ("MAP4", 0.2), ("MAP8", 0.0)):
             for sp, sp_eff in (("fast", 0.3), ("comfortable", 0.0)):
-                rows.append({"subject": f"s{s}", "map": m, "speed": sp,
-                             "rmse": offset + m_eff + sp_eff + rng.normal(0, 0.2)})
+                rows.append(
+                    {"subject": f"s{s}", "map": m, "speed": sp, "rmse": offset + m_eff + sp_eff + rng.normal(0, 0.2)}
+                )
     return pd.DataFrame(rows)
 
 
@@ -312,8 +320,10 @@ def test_rm_anova_twoway_agrees_with_statsmodels(rm2_data):
     for ours, theirs in (("map", "map"), ("speed", "speed"), ("map * speed", "map:speed")):
         assert r[ours]["F"] == pytest.approx(sm.loc[theirs, "F Value"])
         assert r[ours]["p"] == pytest.approx(sm.loc[theirs, "Pr > F"])
-        assert (r[ours]["dof_between"], r[ours]["dof_within"]) == (int(sm.loc[theirs, "Num DF"]),
-                                                                   int(sm.loc[theirs, "Den DF"]))
+        assert (r[ours]["dof_between"], r[ours]["dof_within"]) == (
+            int(sm.loc[theirs, "Num DF"]),
+            int(sm.loc[theirs, "Den DF"]),
+        )
         assert 0 <= r[ours]["eta2"] <= 1
     assert r["map"]["p"] < 0.05 and r["n_subjects"] == 6
 

@@ -42,29 +42,45 @@ class FlatMLP(nn.Module):
         return self.net(x)
 
 
-def _artifact(net: nn.Module, fitted, window: int, train_trials, data_source: str, kind: str,
-              extra: dict[str, Any]) -> ModelArtifact:
+def _artifact(
+    net: nn.Module, fitted, window: int, train_trials, data_source: str, kind: str, extra: dict[str, Any]
+) -> ModelArtifact:
     return ModelArtifact(
-        state_dict={k: v.detach().cpu() for k, v in net.state_dict().items()}, config={},
+        state_dict={k: v.detach().cpu() for k, v in net.state_dict().items()},
+        config={},
         input_channels=fitted.input_channels if fitted else extra.pop("input_channels"),
         target_channels=fitted.target_channels if fitted else extra.pop("target_channels"),
-        window=window, sampling_rate_hz=_rate_hz(train_trials[0]),
+        window=window,
+        sampling_rate_hz=_rate_hz(train_trials[0]),
         input_scaler=fitted.input_scaler if fitted else extra.pop("input_scaler"),
         target_scaler=fitted.target_scaler if fitted else extra.pop("target_scaler"),
-        data_source=data_source, meta={"kind": kind, **(fitted.info if fitted else {}), **extra},
+        data_source=data_source,
+        meta={"kind": kind, **(fitted.info if fitted else {}), **extra},
     )
 
 
-def fit_linear(train_trials: Sequence[pd.DataFrame], *, input_channels: Sequence[Channel],
-               target_channels: Sequence[Channel] = TARGET_CHANNELS, window: int = 10, train_stride: int = 1,
-               ridge: float = 1e-6, data_source: str = "synthetic cohort") -> tuple[ModelArtifact, nn.Module]:
+def fit_linear(
+    train_trials: Sequence[pd.DataFrame],
+    *,
+    input_channels: Sequence[Channel],
+    target_channels: Sequence[Channel] = TARGET_CHANNELS,
+    window: int = 10,
+    train_stride: int = 1,
+    ridge: float = 1e-6,
+    data_source: str = "synthetic cohort",
+) -> tuple[ModelArtifact, nn.Module]:
     """Multivariate linear regression on flattened windows (normal equations, ridge ``ridge`` x trace scale).
 
     Returns the artefact (channels, scalers, window; ``build_model`` does not apply) and the network to predict with.
     """
     train, _, in_scaler, out_scaler = prepare_windows(
-        train_trials, [], input_channels=input_channels, target_channels=target_channels, window=window,
-        train_stride=train_stride)
+        train_trials,
+        [],
+        input_channels=input_channels,
+        target_channels=target_channels,
+        window=window,
+        train_stride=train_stride,
+    )
     d = train.n_inputs * window
     xtx = torch.zeros((d + 1, d + 1), dtype=torch.float64)
     xty = torch.zeros((d + 1, train.y.shape[1]), dtype=torch.float64)
@@ -80,20 +96,44 @@ def fit_linear(train_trials: Sequence[pd.DataFrame], *, input_channels: Sequence
         lin.weight.copy_(w[:d].T.float())
         lin.bias.copy_(w[d].float())
     net = nn.Sequential(nn.Flatten(), lin).eval()
-    art = _artifact(net, None, window, train_trials, data_source, "linear",
-                    {"input_channels": tuple(tuple(c) for c in input_channels),
-                     "target_channels": tuple(tuple(c) for c in target_channels),
-                     "input_scaler": in_scaler, "target_scaler": out_scaler, "n_train_windows": len(train)})
+    art = _artifact(
+        net,
+        None,
+        window,
+        train_trials,
+        data_source,
+        "linear",
+        {
+            "input_channels": tuple(tuple(c) for c in input_channels),
+            "target_channels": tuple(tuple(c) for c in target_channels),
+            "input_scaler": in_scaler,
+            "target_scaler": out_scaler,
+            "n_train_windows": len(train),
+        },
+    )
     return art, net
 
 
-def fit_mlp(train_trials: Sequence[pd.DataFrame], val_trials: Sequence[pd.DataFrame], *,
-            input_channels: Sequence[Channel], target_channels: Sequence[Channel] = TARGET_CHANNELS,
-            window: int = 10, hidden: Sequence[int] = (64, 64), data_source: str = "synthetic cohort",
-            **training: Any) -> tuple[ModelArtifact, nn.Module]:
+def fit_mlp(
+    train_trials: Sequence[pd.DataFrame],
+    val_trials: Sequence[pd.DataFrame],
+    *,
+    input_channels: Sequence[Channel],
+    target_channels: Sequence[Channel] = TARGET_CHANNELS,
+    window: int = 10,
+    hidden: Sequence[int] = (64, 64),
+    data_source: str = "synthetic cohort",
+    **training: Any,
+) -> tuple[ModelArtifact, nn.Module]:
     """The fully connected baseline, trained like the LSTM (``training``: :func:`fit_network` keywords)."""
     training = {k: v for k, v in training.items() if k not in ("hidden_size", "num_layers")}
-    net, fitted = fit_network(lambda n_in, n_out: FlatMLP(n_in, window, hidden, n_out), train_trials, val_trials,
-                              input_channels=input_channels, target_channels=target_channels, window=window,
-                              **training)
+    net, fitted = fit_network(
+        lambda n_in, n_out: FlatMLP(n_in, window, hidden, n_out),
+        train_trials,
+        val_trials,
+        input_channels=input_channels,
+        target_channels=target_channels,
+        window=window,
+        **training,
+    )
     return _artifact(net, fitted, window, train_trials, data_source, "mlp", {"hidden": list(hidden)}), net

@@ -34,20 +34,32 @@ def training_kwargs(training: Mapping[str, Any], *, progress: bool = False, **ov
 
 
 def _common(P: Any) -> dict[str, Any]:
-    return {"repeats": P.repeats, "seed": P.seed, "val_fraction": P.val_fraction,
-            "eval_input_scaling": P.eval_input_scaling, "progress": P.progress}
+    return {
+        "repeats": P.repeats,
+        "seed": P.seed,
+        "val_fraction": P.val_fraction,
+        "eval_input_scaling": P.eval_input_scaling,
+        "progress": P.progress,
+    }
 
 
 def experiment_activity(cohort: Cohort, P: Any, *, validation: str = "trial", keep_predictions: bool = False):
     """Experiment 1: one full-body model on all activities, evaluated per activity."""
-    return run_repeats(cohort, training=training_kwargs(P.training.model_dump()), input_channels="full_body",
-                       validation=validation, keep_predictions=keep_predictions, **_common(P))
+    return run_repeats(
+        cohort,
+        training=training_kwargs(P.training.model_dump()),
+        input_channels="full_body",
+        validation=validation,
+        keep_predictions=keep_predictions,
+        **_common(P),
+    )
 
 
 def experiment_sensors(cohort: Cohort, P: Any) -> pd.DataFrame:
     """Experiment 2: the lower-limb input set (compare with experiment 1's full body)."""
-    res, _ = run_repeats(cohort, training=training_kwargs(P.training.model_dump()), input_channels="lower_limb",
-                         **_common(P))
+    res, _ = run_repeats(
+        cohort, training=training_kwargs(P.training.model_dump()), input_channels="lower_limb", **_common(P)
+    )
     return res
 
 
@@ -56,8 +68,13 @@ def experiment_ablation(cohort: Cohort, P: Any) -> pd.DataFrame:
 
     Experiment 1's ankle (inputs: everything but both targets) is the model without the knee.
     """
-    res, _ = run_repeats(cohort, training=training_kwargs(P.training.model_dump()),
-                         input_channels=INPUT_SETS["full_body_with_knee"], target_channels=ANKLE_ONLY, **_common(P))
+    res, _ = run_repeats(
+        cohort,
+        training=training_kwargs(P.training.model_dump()),
+        input_channels=INPUT_SETS["full_body_with_knee"],
+        target_channels=ANKLE_ONLY,
+        **_common(P),
+    )
     return res
 
 
@@ -78,15 +95,23 @@ def experiment_data(cohort: Cohort, P: Any) -> tuple[pd.DataFrame, pd.DataFrame]
     def run(n: int, pct: float) -> pd.DataFrame:
         key = (min(n, n_available), pct)
         if key not in cache:
-            res, _ = run_repeats(cohort, training=training_kwargs(P.training.model_dump()), groups=("stairs",),
-                                 n_subjects=None if key[0] >= n_available else key[0], percent=pct, **_common(P))
+            res, _ = run_repeats(
+                cohort,
+                training=training_kwargs(P.training.model_dump()),
+                groups=("stairs",),
+                n_subjects=None if key[0] >= n_available else key[0],
+                percent=pct,
+                **_common(P),
+            )
             cache[key] = res
         return cache[key]
 
     too_many = [n for n in P.data_subjects if n > n_available]
     if too_many:
-        raise ValueError(f"data_subjects {too_many}: the cohort has {n_available} stairs subjects to train on "
-                         f"(one is held out); use a bigger cohort (profile full) or fewer subjects")
+        raise ValueError(
+            f"data_subjects {too_many}: the cohort has {n_available} stairs subjects to train on "
+            f"(one is held out); use a bigger cohort (profile full) or fewer subjects"
+        )
     by_n = pd.concat([run(n, 100.0).assign(n_subjects=n) for n in P.data_subjects], ignore_index=True)
     by_p = pd.concat([run(n_available, float(p)).assign(percent=float(p)) for p in P.data_percent], ignore_index=True)
     return by_n, by_p
@@ -96,8 +121,14 @@ def experiment_baselines(cohort: Cohort, P: Any) -> pd.DataFrame:
     """The baselines on experiment 1's splits and windows (column ``model``)."""
     tables = []
     for kind in P.baselines:
-        res, _ = run_repeats(cohort, training=training_kwargs(P.training.model_dump()), input_channels="full_body",
-                             model=kind, mlp_hidden=tuple(P.mlp_hidden), **_common(P))
+        res, _ = run_repeats(
+            cohort,
+            training=training_kwargs(P.training.model_dump()),
+            input_channels="full_body",
+            model=kind,
+            mlp_hidden=tuple(P.mlp_hidden),
+            **_common(P),
+        )
         tables.append(res.assign(model=kind))
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
 
@@ -108,8 +139,9 @@ def joint_mean(results: pd.DataFrame, measure: str = "rmse_deg") -> pd.DataFrame
     return g.assign(joint="mean")
 
 
-def transition_example(cohort: Cohort, kept: Mapping[int, Any], *, before: str, after: str, window_s: float,
-                       raw_root: Path) -> dict[str, Any] | None:
+def transition_example(
+    cohort: Cohort, kept: Mapping[int, Any], *, before: str, after: str, window_s: float, raw_root: Path
+) -> dict[str, Any] | None:
     """Experiment 5: measured and predicted angles around the first ``before`` -> ``after`` change of a test part.
 
     The labels come from the synthetic cohort's ground truth (used only to find and mark the transition).
@@ -135,9 +167,15 @@ def transition_example(cohort: Cohort, kept: Mapping[int, Any], *, before: str, 
             continue
         sel = (pred.index >= t0 - window_s) & (pred.index <= t0 + window_s)
         true = cohort.frames[part.row].loc[pred.index[sel]]
-        return {"subject": row["subject"], "activity": row["activity"], "t_transition_s": t0,
-                "time_s": pred.index[sel].to_numpy(), "predicted": pred.loc[sel], "measured": true,
-                "labels": labels.reindex(pred.index[sel], method="nearest")}
+        return {
+            "subject": row["subject"],
+            "activity": row["activity"],
+            "t_transition_s": t0,
+            "time_s": pred.index[sel].to_numpy(),
+            "predicted": pred.loc[sel],
+            "measured": true,
+            "labels": labels.reindex(pred.index[sel], method="nearest"),
+        }
     return None
 
 
@@ -146,19 +184,35 @@ def _tost_on_mean(a: pd.DataFrame, b: pd.DataFrame, P: Any) -> dict[str, Any]:
     return {act: v["mean"] for act, v in out.items()}
 
 
-def chapter_metrics(P: Any, *, exp1: pd.DataFrame, exp1_subject: pd.DataFrame | None, sensors: pd.DataFrame,
-                    ablation: pd.DataFrame, by_n: pd.DataFrame, by_p: pd.DataFrame, baselines: pd.DataFrame,
-                    search: pd.DataFrame | None, best: Mapping[str, Any] | None, real: pd.DataFrame | None,
-                    real_info: Mapping[str, Any] | None, model_meta: Mapping[str, Any], data_source: str,
-                    ) -> dict[str, Any]:
+def chapter_metrics(
+    P: Any,
+    *,
+    exp1: pd.DataFrame,
+    exp1_subject: pd.DataFrame | None,
+    sensors: pd.DataFrame,
+    ablation: pd.DataFrame,
+    by_n: pd.DataFrame,
+    by_p: pd.DataFrame,
+    baselines: pd.DataFrame,
+    search: pd.DataFrame | None,
+    best: Mapping[str, Any] | None,
+    real: pd.DataFrame | None,
+    real_info: Mapping[str, Any] | None,
+    model_meta: Mapping[str, Any],
+    data_source: str,
+) -> dict[str, Any]:
     """The ``results/ch4/metrics.json`` mapping (keys as the issue and ``analysis/reference`` read them)."""
     s1 = summarise(exp1, MEASURES)
     m: dict[str, Any] = {k: s1[k] for k in MEASURES}
     m["data_source"] = data_source
     m["n_repeats"] = int(exp1["repeat"].nunique())
     m["activity_tests"] = {meas: activity_tests(exp1, meas) for meas in ("rmse_deg", "pcc")}
-    m["champ_vs_flat"] = {meas: compare(exp1[exp1.activity == "champ"], exp1[exp1.activity == "flat"], meas,
-                                        match_activity=False).get("champ", {}) for meas in ("rmse_deg", "pcc")}
+    m["champ_vs_flat"] = {
+        meas: compare(exp1[exp1.activity == "champ"], exp1[exp1.activity == "flat"], meas, match_activity=False).get(
+            "champ", {}
+        )
+        for meas in ("rmse_deg", "pcc")
+    }
     if exp1_subject is not None and len(exp1_subject):
         m["validation_subject"] = {k: summarise(exp1_subject, MEASURES)[k] for k in ("rmse_deg", "pcc")}
     m["lower_limb"] = {k: summarise(sensors, MEASURES)[k] for k in ("rmse_deg", "pcc")}
@@ -171,18 +225,28 @@ def chapter_metrics(P: Any, *, exp1: pd.DataFrame, exp1_subject: pd.DataFrame | 
     for act in sorted(with_knee["activity"].unique()):
         a = without[without.activity == act]["rmse_deg"].to_numpy()
         b = with_knee[with_knee.activity == act]["rmse_deg"].to_numpy()
-        abl[act] = {"rmse_without_knee_deg": float(a.mean()), "rmse_with_knee_deg": float(b.mean()),
-                    "delta_rmse_deg": float(a.mean() - b.mean()), "test": tests.get(act, {}).get("ankle", {})}
+        abl[act] = {
+            "rmse_without_knee_deg": float(a.mean()),
+            "rmse_with_knee_deg": float(b.mean()),
+            "delta_rmse_deg": float(a.mean() - b.mean()),
+            "test": tests.get(act, {}).get("ankle", {}),
+        }
     m["ablation_no_knee"] = abl
     if len(by_n) and len(by_p):
         m["data_subjects"] = _level_summary(by_n, "n_subjects")
         m["data_subjects_by_joint"] = mean_by(by_n, "n_subjects")
-        m["data_subjects_tests"] = level_tests(_mean_over_joints(by_n, "n_subjects"), "n_subjects",
-                                               min(P.data_subjects), alpha=P.alpha)
+        m["data_subjects_tests"] = level_tests(
+            _mean_over_joints(by_n, "n_subjects"), "n_subjects", min(P.data_subjects), alpha=P.alpha
+        )
         m["data_percent"] = _level_summary(by_p, "percent")
         m["data_percent_by_joint"] = mean_by(by_p, "percent")
-        m["data_percent_tost"] = level_tests(_mean_over_joints(by_p, "percent"), "percent", max(P.data_percent),
-                                             tost_bounds=(P.tost_low_deg, P.tost_high_deg), alpha=P.alpha)
+        m["data_percent_tost"] = level_tests(
+            _mean_over_joints(by_p, "percent"),
+            "percent",
+            max(P.data_percent),
+            tost_bounds=(P.tost_low_deg, P.tost_high_deg),
+            alpha=P.alpha,
+        )
     else:
         m["data_skipped"] = "the cohort has a single stairs subject: nothing trains once it is held out"
     if len(baselines):
@@ -190,15 +254,28 @@ def chapter_metrics(P: Any, *, exp1: pd.DataFrame, exp1_subject: pd.DataFrame | 
         m["baselines"]["lstm"] = {k: s1[k] for k in ("rmse_deg", "pcc")}
     if search is not None:
         m["hyperparameters_best"] = dict(best or {})
-        m["search"] = {"n_settings": int(len(search)), "best_val_rmse_deg": float(search["val_rmse_deg"].min()),
-                       "settings": search.to_dict("records")}
+        m["search"] = {
+            "n_settings": int(len(search)),
+            "best_val_rmse_deg": float(search["val_rmse_deg"].min()),
+            "settings": search.to_dict("records"),
+        }
     if real is not None:
-        m["real_mocap"] = {"data_source": "real public mocap",
-                           **{c: {"rmse_deg": summarise(g, ["rmse_deg"])["rmse_deg"],
-                                  "pcc": summarise(g, ["pcc"])["pcc"], **dict((real_info or {}).get(c, {}))}
-                              for c, g in real.groupby("collection")}}
-    m["default_model"] = {k: model_meta[k] for k in ("best_epoch", "best_val_rmse_deg", "n_train_windows",
-                                                     "train_seconds", "subjects") if k in model_meta}
+        m["real_mocap"] = {
+            "data_source": "real public mocap",
+            **{
+                c: {
+                    "rmse_deg": summarise(g, ["rmse_deg"])["rmse_deg"],
+                    "pcc": summarise(g, ["pcc"])["pcc"],
+                    **dict((real_info or {}).get(c, {})),
+                }
+                for c, g in real.groupby("collection")
+            },
+        }
+    m["default_model"] = {
+        k: model_meta[k]
+        for k in ("best_epoch", "best_val_rmse_deg", "n_train_windows", "train_seconds", "subjects")
+        if k in model_meta
+    }
     return _plain(m)
 
 

@@ -57,16 +57,18 @@ class Cohort:
         return [self.part(p) for p in parts]
 
 
-def load_cohort(root: str | Path, source: str, *, exclude_subjects: Sequence[str] = (),
-                groups: Sequence[str] = ACTIVITY_GROUPS) -> Cohort:
+def load_cohort(
+    root: str | Path, source: str, *, exclude_subjects: Sequence[str] = (), groups: Sequence[str] = ACTIVITY_GROUPS
+) -> Cohort:
     """Read the ingested trials of ``source`` whose activity is in ``groups`` (``exclude_subjects`` left out)."""
     ds = InterimDataset(root, sources=[source])
     idx = ds.index
     keep = idx["activity"].map(activity_group).isin(list(groups)) & ~idx["subject"].isin(list(exclude_subjects))
     if not keep.any():
         raise ValueError(f"{root}/{source}: no trial of the activity groups {list(groups)}")
-    sub = ds.subset(activity=sorted(idx.loc[keep, "activity"].unique()),
-                    subject=sorted(idx.loc[keep, "subject"].unique()))
+    sub = ds.subset(
+        activity=sorted(idx.loc[keep, "activity"].unique()), subject=sorted(idx.loc[keep, "subject"].unique())
+    )
     frames, sources = [], set()
     for row, trial in zip(sub.index.itertuples(), sub.trials(), strict=True):
         df = trial.kinematics
@@ -89,9 +91,15 @@ def outcome_measures(true: np.ndarray, pred: np.ndarray, rom_deg: float | None =
     return {"rmse_deg": rmse, "pcc": pcc, "rom_deg": rom, "percent_rom_error": 100 * rmse / rom if rom > 0 else np.nan}
 
 
-def evaluate(artifact: ModelArtifact, cohort: Cohort, parts: Sequence[Part], *,
-             eval_input_scaling: EvalScaling = "per_trial", keep_predictions: bool = False,
-             net: nn.Module | None = None) -> tuple[pd.DataFrame, dict[int, pd.DataFrame]]:
+def evaluate(
+    artifact: ModelArtifact,
+    cohort: Cohort,
+    parts: Sequence[Part],
+    *,
+    eval_input_scaling: EvalScaling = "per_trial",
+    keep_predictions: bool = False,
+    net: nn.Module | None = None,
+) -> tuple[pd.DataFrame, dict[int, pd.DataFrame]]:
     """Outcome measures per activity group and joint over the test ``parts`` (pooled per group).
 
     The range of motion of a group is the mean over its test trials of each trial's range.
@@ -116,13 +124,20 @@ def evaluate(artifact: ModelArtifact, cohort: Cohort, parts: Sequence[Part], *,
             t = np.concatenate([a[:, j] for a, _ in pairs])
             q = np.concatenate([b[:, j] for _, b in pairs])
             rom = float(np.mean([np.ptp(a[:, j]) for a, _ in pairs]))
-            rows.append({"activity": g, "joint": JOINT_NAMES.get(tuple(ch), f"{ch[0]}|{ch[1]}"),
-                         **outcome_measures(t, q, rom), "n_frames": int(t.size)})
+            rows.append(
+                {
+                    "activity": g,
+                    "joint": JOINT_NAMES.get(tuple(ch), f"{ch[0]}|{ch[1]}"),
+                    **outcome_measures(t, q, rom),
+                    "n_frames": int(t.size),
+                }
+            )
     return pd.DataFrame(rows), preds
 
 
-def restrict_training(split: Split, cohort: Cohort, *, percent: float = 100.0, n_subjects: int | None = None,
-                      seed: int = 0) -> Split:
+def restrict_training(
+    split: Split, cohort: Cohort, *, percent: float = 100.0, n_subjects: int | None = None, seed: int = 0
+) -> Split:
     """The split with fewer training data: ``n_subjects`` (drawn with ``seed``) and/or the first ``percent`` of each trial."""
     train = list(split.train)
     if n_subjects is not None:
@@ -135,8 +150,14 @@ def restrict_training(split: Split, cohort: Cohort, *, percent: float = 100.0, n
         raise ValueError(f"percent must be in (0, 100], got {percent}")
     if percent < 100:
         train = [Part(p.row, p.start_frac, p.start_frac + (p.end_frac - p.start_frac) * percent / 100) for p in train]
-    return Split(tuple(train), split.val, split.test, split.test_subjects, split.val_subjects,
-                 {**split.meta, "percent": percent, "n_subjects": n_subjects})
+    return Split(
+        tuple(train),
+        split.val,
+        split.test,
+        split.test_subjects,
+        split.val_subjects,
+        {**split.meta, "percent": percent, "n_subjects": n_subjects},
+    )
 
 
 def run_repeats(
@@ -201,31 +222,60 @@ def run_repeats(
     channels = INPUT_SETS[input_channels] if isinstance(input_channels, str) else tuple(input_channels)
     tables, kept = [], {}
     for r in tqdm(range(repeats), disable=not progress, desc="repeats", leave=False):
-        split = subject_split(cohort.index, repeat=r, validation=validation, val_fraction=val_fraction,
-                              groups=groups, seed=seed)
+        split = subject_split(
+            cohort.index, repeat=r, validation=validation, val_fraction=val_fraction, groups=groups, seed=seed
+        )
         split = restrict_training(split, cohort, percent=percent, n_subjects=n_subjects, seed=seed + r)
         check_no_leakage(cohort.index, split)
-        info = {"test_subjects": list(split.test_subjects), "val_subjects": list(split.val_subjects),
-                "repeat": r, "validation": validation, "percent": percent, "n_subjects": n_subjects}
+        info = {
+            "test_subjects": list(split.test_subjects),
+            "val_subjects": list(split.val_subjects),
+            "repeat": r,
+            "validation": validation,
+            "percent": percent,
+            "n_subjects": n_subjects,
+        }
         train, val = cohort.parts(split.train), cohort.parts(split.val)
         net = None
         if model == "lstm":
-            art = fit_coordination_model(train, val, input_channels=channels, target_channels=target_channels,
-                                         seed=seed + r, data_source=cohort.data_source,
-                                         eval_input_scaling=eval_input_scaling, meta=info, **dict(training))
+            art = fit_coordination_model(
+                train,
+                val,
+                input_channels=channels,
+                target_channels=target_channels,
+                seed=seed + r,
+                data_source=cohort.data_source,
+                eval_input_scaling=eval_input_scaling,
+                meta=info,
+                **dict(training),
+            )
         elif model == "mlp":
-            art, net = fit_mlp(train, val, input_channels=channels, target_channels=target_channels,
-                               hidden=mlp_hidden, seed=seed + r, data_source=cohort.data_source,
-                               eval_input_scaling=eval_input_scaling, **dict(training))
+            art, net = fit_mlp(
+                train,
+                val,
+                input_channels=channels,
+                target_channels=target_channels,
+                hidden=mlp_hidden,
+                seed=seed + r,
+                data_source=cohort.data_source,
+                eval_input_scaling=eval_input_scaling,
+                **dict(training),
+            )
         elif model == "linear":
-            art, net = fit_linear(train, input_channels=channels, target_channels=target_channels,
-                                  window=training.get("window", 10), train_stride=training.get("train_stride", 1),
-                                  data_source=cohort.data_source)
+            art, net = fit_linear(
+                train,
+                input_channels=channels,
+                target_channels=target_channels,
+                window=training.get("window", 10),
+                train_stride=training.get("train_stride", 1),
+                data_source=cohort.data_source,
+            )
             art.meta["best_val_rmse_deg"] = float("nan")
         else:
             raise ValueError(f"model must be 'lstm', 'mlp' or 'linear', got {model!r}")
-        table, preds = evaluate(art, cohort, split.test, eval_input_scaling=eval_input_scaling,
-                                keep_predictions=keep_predictions, net=net)
+        table, preds = evaluate(
+            art, cohort, split.test, eval_input_scaling=eval_input_scaling, keep_predictions=keep_predictions, net=net
+        )
         table.insert(0, "repeat", r)
         table["best_val_rmse_deg"] = art.meta["best_val_rmse_deg"]
         tables.append(table)
@@ -236,26 +286,44 @@ def run_repeats(
     return pd.concat(tables, ignore_index=True)[list(RESULT_COLUMNS)], kept
 
 
-def fit_default_model(cohort: Cohort, *, training: Mapping[str, Any], val_fraction: float = 0.2, seed: int = 0,
-                      input_channels: Sequence[Channel] | str = "full_body",
-                      eval_input_scaling: EvalScaling = "per_trial", meta: Mapping[str, Any] | None = None,
-                      ) -> ModelArtifact:
+def fit_default_model(
+    cohort: Cohort,
+    *,
+    training: Mapping[str, Any],
+    val_fraction: float = 0.2,
+    seed: int = 0,
+    input_channels: Sequence[Channel] | str = "full_body",
+    eval_input_scaling: EvalScaling = "per_trial",
+    meta: Mapping[str, Any] | None = None,
+) -> ModelArtifact:
     """The model handed to the real-time chapter: every cohort subject trains (the unseen ones were excluded
     when the cohort was loaded); the last ``val_fraction`` of each trial is the validation set that picks the
     best evaluation, the rest trains."""
     channels = INPUT_SETS[input_channels] if isinstance(input_channels, str) else tuple(input_channels)
     train = [Part(i, 0.0, 1.0 - val_fraction) for i in range(len(cohort.frames))]
     val = [Part(i, 1.0 - val_fraction, 1.0) for i in range(len(cohort.frames))]
-    info = {"subjects": sorted(cohort.index["subject"].unique()), "activities": sorted(cohort.index["activity"].unique()),
-            "validation": f"last {val_fraction:.0%} of every trial", "input_set": input_channels
-            if isinstance(input_channels, str) else "custom", **dict(meta or {})}
-    return fit_coordination_model(cohort.parts(train), cohort.parts(val), input_channels=channels,
-                                  seed=seed, data_source=cohort.data_source, eval_input_scaling=eval_input_scaling,
-                                  meta=info, **dict(training))
+    info = {
+        "subjects": sorted(cohort.index["subject"].unique()),
+        "activities": sorted(cohort.index["activity"].unique()),
+        "validation": f"last {val_fraction:.0%} of every trial",
+        "input_set": input_channels if isinstance(input_channels, str) else "custom",
+        **dict(meta or {}),
+    }
+    return fit_coordination_model(
+        cohort.parts(train),
+        cohort.parts(val),
+        input_channels=channels,
+        seed=seed,
+        data_source=cohort.data_source,
+        eval_input_scaling=eval_input_scaling,
+        meta=info,
+        **dict(training),
+    )
 
 
-def find_transition(labels: pd.Series, before: str, after: str, *, start_s: float = 0.0, min_before_s: float = 2.0
-                    ) -> float | None:
+def find_transition(
+    labels: pd.Series, before: str, after: str, *, start_s: float = 0.0, min_before_s: float = 2.0
+) -> float | None:
     """Time of the first change from label ``before`` (held for ``min_before_s``) to ``after`` (or None).
 
     ``before`` may be reached via other labels (e.g. a landing) as long as the last run of it is long enough.

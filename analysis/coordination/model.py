@@ -46,7 +46,12 @@ TARGET_CHANNELS: tuple[Channel, ...] = (("jRightKnee", "Sagittal"), ("jRightAnkl
 
 #: Joints of the lower-limb input set (section 4.2.7): right hip and ball of foot, the whole left leg.
 LOWER_LIMB_JOINTS: tuple[str, ...] = (
-    "jRightHip", "jRightBallFoot", "jLeftHip", "jLeftKnee", "jLeftAnkle", "jLeftBallFoot",
+    "jRightHip",
+    "jRightBallFoot",
+    "jLeftHip",
+    "jLeftKnee",
+    "jLeftAnkle",
+    "jLeftBallFoot",
 )
 
 
@@ -142,8 +147,12 @@ class CoordinationLSTM(nn.Module):
         return self.head(out[:, -1, :])
 
     def config(self) -> dict[str, int]:
-        return {"n_inputs": self.n_inputs, "hidden_size": self.hidden_size,
-                "num_layers": self.num_layers, "n_outputs": self.n_outputs}
+        return {
+            "n_inputs": self.n_inputs,
+            "hidden_size": self.hidden_size,
+            "num_layers": self.num_layers,
+            "n_outputs": self.n_outputs,
+        }
 
 
 @dataclass

@@ -77,13 +77,17 @@ def available_channels(frames: Sequence[pd.DataFrame]) -> tuple[list[tuple[str, 
     common = set.intersection(*[{c for c in df.columns if np.isfinite(df[c].to_numpy(float)).all()} for df in frames])
     targets = [c for c in TARGET_CHANNELS if c in common]
     target_joints = {"jRightKnee", "jRightAnkle"}
-    joints = [j for j in dict.fromkeys(c[0] for df in frames for c in df.columns) if j not in target_joints
-              and all((j, p) in common for p in PLANES)]
+    joints = [
+        j
+        for j in dict.fromkeys(c[0] for df in frames for c in df.columns)
+        if j not in target_joints and all((j, p) in common for p in PLANES)
+    ]
     return [(j, p) for j in joints for p in PLANES], targets
 
 
-def run_collection(cohort: Cohort, *, n_folds: int, training: Mapping[str, Any], seed: int = 0,
-                   val_fraction: float = 0.2) -> tuple[pd.DataFrame, dict[str, Any]]:
+def run_collection(
+    cohort: Cohort, *, n_folds: int, training: Mapping[str, Any], seed: int = 0, val_fraction: float = 0.2
+) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Leave-groups-out folds over one collection; one row per fold, activity and joint, and a description."""
     inputs, targets = available_channels(cohort.frames)
     if not targets:
@@ -101,16 +105,27 @@ def run_collection(cohort: Cohort, *, n_folds: int, training: Mapping[str, Any],
         win = int(training.get("window", 10))
         train = [p for p in train if len(cohort.part(p)) > win]
         val = [p for p in val if len(cohort.part(p)) > win]
-        art = fit_coordination_model(cohort.parts(train), cohort.parts(val), input_channels=inputs,
-                                     target_channels=targets, seed=seed + k, data_source=cohort.data_source,
-                                     **dict(training))
+        art = fit_coordination_model(
+            cohort.parts(train),
+            cohort.parts(val),
+            input_channels=inputs,
+            target_channels=targets,
+            seed=seed + k,
+            data_source=cohort.data_source,
+            **dict(training),
+        )
         table, _ = evaluate(art, cohort, [Part(i) for i in test_rows])
         table.insert(0, "fold", k)
         table["test_groups"] = ", ".join(sorted(g for g, f in folds.items() if f == k))
         tables.append(table)
     if not tables:
         raise ValueError("no fold has both training and test files")
-    info = {"input_joints": sorted({j for j, _ in inputs}), "n_inputs": len(inputs),
-            "targets": [f"{j}|{p}" for j, p in targets], "n_trials": len(cohort.frames), "n_folds": n,
-            "n_groups": len(folds)}
+    info = {
+        "input_joints": sorted({j for j, _ in inputs}),
+        "n_inputs": len(inputs),
+        "targets": [f"{j}|{p}" for j, p in targets],
+        "n_trials": len(cohort.frames),
+        "n_folds": n,
+        "n_groups": len(folds),
+    }
     return pd.concat(tables, ignore_index=True), info

@@ -49,20 +49,38 @@ def tune_space(space: Mapping[str, Sequence[float | int]], grid_parameter: str |
     return out
 
 
-def _trainable(config: dict[str, Any], *, cohort: Cohort, base: dict[str, Any], repeats: int, seed: int,
-               val_fraction: float) -> None:
+def _trainable(
+    config: dict[str, Any], *, cohort: Cohort, base: dict[str, Any], repeats: int, seed: int, val_fraction: float
+) -> None:
     from ray import tune
 
-    training = {**base, **{k: (int(v) if k in ("window", "num_layers", "hidden_size", "batch_size", "epochs",
-                                               "train_stride") else v) for k, v in config.items()}}
+    training = {
+        **base,
+        **{
+            k: (int(v) if k in ("window", "num_layers", "hidden_size", "batch_size", "epochs", "train_stride") else v)
+            for k, v in config.items()
+        },
+    }
     t0 = time.perf_counter()
     res, _ = run_repeats(cohort, repeats=repeats, training=training, seed=seed, val_fraction=val_fraction)
-    tune.report({"val_rmse_deg": float(res.groupby("repeat")["best_val_rmse_deg"].first().mean()),
-                 "test_rmse_deg": float(res["rmse_deg"].mean()), "seconds": time.perf_counter() - t0})
+    tune.report(
+        {
+            "val_rmse_deg": float(res.groupby("repeat")["best_val_rmse_deg"].first().mean()),
+            "test_rmse_deg": float(res["rmse_deg"].mean()),
+            "seconds": time.perf_counter() - t0,
+        }
+    )
 
 
-def run_search(cohort: Cohort, *, search: Mapping[str, Any], training: Mapping[str, Any], seed: int = 0,
-               val_fraction: float = 0.3, storage_path: str | None = None) -> pd.DataFrame:
+def run_search(
+    cohort: Cohort,
+    *,
+    search: Mapping[str, Any],
+    training: Mapping[str, Any],
+    seed: int = 0,
+    val_fraction: float = 0.3,
+    storage_path: str | None = None,
+) -> pd.DataFrame:
     """Run the search; one row per setting with its parameters, ``val_rmse_deg``, ``test_rmse_deg``, ``seconds``.
 
     Parameters
@@ -96,16 +114,27 @@ def run_search(cohort: Cohort, *, search: Mapping[str, Any], training: Mapping[s
     try:
         with tempfile.TemporaryDirectory(prefix="coord_tune_") as tmp:
             trainable = tune.with_resources(
-                tune.with_parameters(_trainable, cohort=cohort, base=base, repeats=int(search["repeats_per_setting"]),
-                                     seed=seed, val_fraction=val_fraction),
-                {"cpu": 1})
+                tune.with_parameters(
+                    _trainable,
+                    cohort=cohort,
+                    base=base,
+                    repeats=int(search["repeats_per_setting"]),
+                    seed=seed,
+                    val_fraction=val_fraction,
+                ),
+                {"cpu": 1},
+            )
             tuner = tune.Tuner(
                 trainable,
                 param_space=tune_space(search["space"], search.get("grid_parameter")),
                 tune_config=tune.TuneConfig(
-                    metric="val_rmse_deg", mode="min", num_samples=int(search["num_samples"]),
-                    search_alg=BasicVariantGenerator(random_state=seed,
-                                                     max_concurrent=int(search.get("max_concurrent") or 0))),
+                    metric="val_rmse_deg",
+                    mode="min",
+                    num_samples=int(search["num_samples"]),
+                    search_alg=BasicVariantGenerator(
+                        random_state=seed, max_concurrent=int(search.get("max_concurrent") or 0)
+                    ),
+                ),
                 run_config=tune.RunConfig(name="coordination_search", storage_path=storage_path or tmp, verbose=0),
             )
             grid = tuner.fit()
@@ -121,8 +150,9 @@ def run_search(cohort: Cohort, *, search: Mapping[str, Any], training: Mapping[s
     return out.sort_values("val_rmse_deg", kind="stable").reset_index(drop=True)
 
 
-def best_setting(results: pd.DataFrame, training: Mapping[str, Any], fixed: Mapping[str, Any] | None = None
-                 ) -> dict[str, Any]:
+def best_setting(
+    results: pd.DataFrame, training: Mapping[str, Any], fixed: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
     """The training parameters of the setting with the lowest validation RMSE (base values where not searched)."""
     row = results.iloc[0]
     out = {**dict(training), **dict(fixed or {})}
@@ -130,6 +160,9 @@ def best_setting(results: pd.DataFrame, training: Mapping[str, Any], fixed: Mapp
         if k in ("val_rmse_deg", "test_rmse_deg", "seconds"):
             continue
         v = row[k]
-        out[k] = int(v) if float(v).is_integer() and k != "learning_rate" and k != "noise_std" \
-            and k != "weight_decay" else float(v)
+        out[k] = (
+            int(v)
+            if float(v).is_integer() and k != "learning_rate" and k != "noise_std" and k != "weight_decay"
+            else float(v)
+        )
     return out

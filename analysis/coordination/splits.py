@@ -70,7 +70,7 @@ class Part:
 
     def slice(self, df: pd.DataFrame) -> pd.DataFrame:
         n = len(df)
-        out = df.iloc[int(round(self.start_frac * n)):int(round(self.end_frac * n))]
+        out = df.iloc[int(round(self.start_frac * n)) : int(round(self.end_frac * n))]
         out.attrs = dict(df.attrs)
         return out
 
@@ -87,9 +87,16 @@ class Split:
     meta: dict = field(default_factory=dict)
 
 
-def subject_split(index: pd.DataFrame, *, repeat: int, validation: Validation = "trial", val_fraction: float = 0.3,
-                  groups: Sequence[str] = ACTIVITY_GROUPS, exclude_subjects: Sequence[str] = (),
-                  seed: int = 0) -> Split:
+def subject_split(
+    index: pd.DataFrame,
+    *,
+    repeat: int,
+    validation: Validation = "trial",
+    val_fraction: float = 0.3,
+    groups: Sequence[str] = ACTIVITY_GROUPS,
+    exclude_subjects: Sequence[str] = (),
+    seed: int = 0,
+) -> Split:
     """Hold out one subject per activity group; see the module docstring.
 
     Parameters
@@ -154,8 +161,9 @@ def subject_split(index: pd.DataFrame, *, repeat: int, validation: Validation = 
         raise ValueError("the split leaves no training trial (too few subjects per group)")
     if not val:
         raise ValueError(f"validation={validation!r} leaves no validation data (a group needs >= 3 subjects)")
-    return Split(tuple(train), tuple(val), tuple(test), tuple(tests), tuple(vals),
-                 {"repeat": repeat, "validation": validation})
+    return Split(
+        tuple(train), tuple(val), tuple(test), tuple(tests), tuple(vals), {"repeat": repeat, "validation": validation}
+    )
 
 
 def check_no_leakage(index: pd.DataFrame, split: Split) -> None:

@@ -33,9 +33,11 @@ def summarise(results: pd.DataFrame, measures: Sequence[str]) -> dict[str, dict[
         out[m] = {}
         for (act, joint), g in results.groupby(["activity", "joint"], sort=False):
             v = g[m].to_numpy(dtype=float)
-            out[m].setdefault(act, {})[joint] = {"mean": float(np.nanmean(v)),
-                                                 "std": float(np.nanstd(v, ddof=1)) if len(v) > 1 else 0.0,
-                                                 "n": int(len(v))}
+            out[m].setdefault(act, {})[joint] = {
+                "mean": float(np.nanmean(v)),
+                "std": float(np.nanstd(v, ddof=1)) if len(v) > 1 else 0.0,
+                "n": int(len(v)),
+            }
     return out
 
 
@@ -51,17 +53,26 @@ def _safe(test: Callable[..., dict[str, Any]], a: np.ndarray, b: np.ndarray, **k
 
 def _pairs(a: pd.DataFrame, b: pd.DataFrame, measure: str, keys: Sequence[str] = ("repeat",)) -> pd.DataFrame:
     return a.merge(b, on=[*keys, "activity", "joint"], suffixes=("_a", "_b"))[
-        [*keys, "activity", "joint", f"{measure}_a", f"{measure}_b"]]
+        [*keys, "activity", "joint", f"{measure}_a", f"{measure}_b"]
+    ]
 
 
-def compare(a: pd.DataFrame, b: pd.DataFrame, measure: str = "rmse_deg", *, tost_bounds: tuple[float, float] | None = None,
-            alpha: float = 0.05, match_activity: bool = True) -> dict[str, dict[str, dict[str, Any]]]:
+def compare(
+    a: pd.DataFrame,
+    b: pd.DataFrame,
+    measure: str = "rmse_deg",
+    *,
+    tost_bounds: tuple[float, float] | None = None,
+    alpha: float = 0.05,
+    match_activity: bool = True,
+) -> dict[str, dict[str, dict[str, Any]]]:
     """Paired t-test (or TOST with ``tost_bounds``) of ``a - b`` per activity and joint, paired by repeat.
 
     ``match_activity=False`` pairs a's single activity with b's single activity (e.g. CHAMP vs flat).
     """
-    if not match_activity or (a["activity"].nunique() == 1 and b["activity"].nunique() == 1
-                              and a["activity"].iloc[0] != b["activity"].iloc[0]):
+    if not match_activity or (
+        a["activity"].nunique() == 1 and b["activity"].nunique() == 1 and a["activity"].iloc[0] != b["activity"].iloc[0]
+    ):
         b = b.assign(activity=a["activity"].iloc[0])
     out: dict = {}
     for (act, joint), g in _pairs(a, b, measure).groupby(["activity", "joint"], sort=False):
@@ -94,12 +105,22 @@ def mean_by(results: pd.DataFrame, level: str, measure: str = "rmse_deg") -> dic
     out: dict = {}
     for (lv, joint), g in results.groupby([level, "joint"], sort=True):
         v = g.groupby("repeat")[measure].mean().to_numpy(float)
-        out.setdefault(str(lv), {})[joint] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0}
+        out.setdefault(str(lv), {})[joint] = {
+            "mean": float(v.mean()),
+            "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
+        }
     return out
 
 
-def level_tests(results: pd.DataFrame, level: str, reference: Any, measure: str = "rmse_deg", *,
-                tost_bounds: tuple[float, float] | None = None, alpha: float = 0.05) -> dict[str, dict[str, Any]]:
+def level_tests(
+    results: pd.DataFrame,
+    level: str,
+    reference: Any,
+    measure: str = "rmse_deg",
+    *,
+    tost_bounds: tuple[float, float] | None = None,
+    alpha: float = 0.05,
+) -> dict[str, dict[str, Any]]:
     """Each level of ``level`` against ``reference`` (paired by repeat, per joint): t-test or TOST."""
     out: dict = {}
     ref = results[results[level] == reference]

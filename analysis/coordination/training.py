@@ -179,17 +179,35 @@ def fit_coordination_model(
     """
     net, fitted = fit_network(
         lambda n_in, n_out: CoordinationLSTM(n_in, hidden_size, num_layers, n_out),
-        train_trials, val_trials, input_channels=input_channels, target_channels=target_channels,
-        window=window, learning_rate=learning_rate, batch_size=batch_size, epochs=epochs, eval_every=eval_every,
-        noise_std=noise_std, weight_decay=weight_decay, seed=seed, device=device, progress=progress,
-        train_stride=train_stride, eval_input_scaling=eval_input_scaling, eval_batch_size=eval_batch_size,
+        train_trials,
+        val_trials,
+        input_channels=input_channels,
+        target_channels=target_channels,
+        window=window,
+        learning_rate=learning_rate,
+        batch_size=batch_size,
+        epochs=epochs,
+        eval_every=eval_every,
+        noise_std=noise_std,
+        weight_decay=weight_decay,
+        seed=seed,
+        device=device,
+        progress=progress,
+        train_stride=train_stride,
+        eval_input_scaling=eval_input_scaling,
+        eval_batch_size=eval_batch_size,
         num_threads=num_threads,
     )
     return ModelArtifact(
         state_dict={k: v.detach().cpu() for k, v in net.state_dict().items()},
-        config=net.config(), input_channels=fitted.input_channels, target_channels=fitted.target_channels,
-        window=int(window), sampling_rate_hz=_rate_hz(train_trials[0]),
-        input_scaler=fitted.input_scaler, target_scaler=fitted.target_scaler, data_source=data_source,
+        config=net.config(),
+        input_channels=fitted.input_channels,
+        target_channels=fitted.target_channels,
+        window=int(window),
+        sampling_rate_hz=_rate_hz(train_trials[0]),
+        input_scaler=fitted.input_scaler,
+        target_scaler=fitted.target_scaler,
+        data_source=data_source,
         meta={**dict(meta or {}), **fitted.info},
     )
 
@@ -205,11 +223,17 @@ class Fitted:
     info: dict[str, Any]
 
 
-def prepare_windows(train_trials: Sequence[pd.DataFrame], val_trials: Sequence[pd.DataFrame], *,
-                    input_channels: Sequence[Channel], target_channels: Sequence[Channel], window: int,
-                    train_stride: int = 1, eval_input_scaling: EvalScaling = "per_trial",
-                    device: str | torch.device = "cpu",
-                    ) -> tuple[WindowedTrials, WindowedTrials | None, MinMaxScaler, MinMaxScaler]:
+def prepare_windows(
+    train_trials: Sequence[pd.DataFrame],
+    val_trials: Sequence[pd.DataFrame],
+    *,
+    input_channels: Sequence[Channel],
+    target_channels: Sequence[Channel],
+    window: int,
+    train_stride: int = 1,
+    eval_input_scaling: EvalScaling = "per_trial",
+    device: str | torch.device = "cpu",
+) -> tuple[WindowedTrials, WindowedTrials | None, MinMaxScaler, MinMaxScaler]:
     """Training windows (per-trial normalised inputs and targets), validation windows (targets in degrees), scalers."""
     if not train_trials:
         raise ValueError("no training trials")
@@ -217,15 +241,21 @@ def prepare_windows(train_trials: Sequence[pd.DataFrame], val_trials: Sequence[p
     y_raw = [trial_array(df, target_channels, name=_trial_name(df, i)) for i, df in enumerate(train_trials)]
     in_scaler = MinMaxScaler.from_trials(x_raw)
     out_scaler = MinMaxScaler.from_trials(y_raw)
-    train = WindowedTrials([MinMaxScaler.fit(x).transform(x) for x in x_raw],
-                           [MinMaxScaler.fit(y).transform(y) for y in y_raw],
-                           window=window, stride=train_stride, device=device)
+    train = WindowedTrials(
+        [MinMaxScaler.fit(x).transform(x) for x in x_raw],
+        [MinMaxScaler.fit(y).transform(y) for y in y_raw],
+        window=window,
+        stride=train_stride,
+        device=device,
+    )
     if len(train) == 0:
         raise ValueError(f"no complete training window of {window} frames")
     val = None
     if val_trials:
-        vx = [normalise_inputs(trial_array(df, input_channels, name=_trial_name(df, i)), in_scaler, eval_input_scaling)
-              for i, df in enumerate(val_trials)]
+        vx = [
+            normalise_inputs(trial_array(df, input_channels, name=_trial_name(df, i)), in_scaler, eval_input_scaling)
+            for i, df in enumerate(val_trials)
+        ]
         vy = [trial_array(df, target_channels, name=_trial_name(df, i)) for i, df in enumerate(val_trials)]
         val = WindowedTrials(vx, vy, window=window, device=device)
     return train, val, in_scaler, out_scaler
@@ -267,8 +297,15 @@ def fit_network(
         # the step's megabyte buffers are reused from the heap, not page-faulted in afresh (see analysis.allocator)
         retain_freed_memory()
     train, val, in_scaler, out_scaler = prepare_windows(
-        train_trials, val_trials, input_channels=input_channels, target_channels=target_channels, window=window,
-        train_stride=train_stride, eval_input_scaling=eval_input_scaling, device=dev)
+        train_trials,
+        val_trials,
+        input_channels=input_channels,
+        target_channels=target_channels,
+        window=window,
+        train_stride=train_stride,
+        eval_input_scaling=eval_input_scaling,
+        device=dev,
+    )
     span = torch.as_tensor(out_scaler.span, dtype=torch.float32, device=dev)
     lo_t = torch.as_tensor(out_scaler.minimum, dtype=torch.float32, device=dev)
 
@@ -287,7 +324,7 @@ def fit_network(
             net.train()
             order = torch.randperm(n, generator=gen, device=dev)
             for lo in range(0, n, batch_size):
-                xb, yb = train.batch(order[lo:lo + batch_size])
+                xb, yb = train.batch(order[lo : lo + batch_size])
                 if noise_std > 0:
                     xb = xb + noise_std * torch.randn(xb.shape, generator=gen, device=dev)
                 opt.zero_grad(set_to_none=True)
@@ -308,14 +345,27 @@ def fit_network(
     net.load_state_dict(best[2])
     net = net.cpu().eval()
     info = {
-        "history": history, "best_epoch": best[1], "best_val_rmse_deg": float(best[0]),
-        "n_train_windows": len(train), "n_val_windows": len(val) if val is not None else 0,
-        "setup_seconds": t0 - t_setup, "train_seconds": seconds,
+        "history": history,
+        "best_epoch": best[1],
+        "best_val_rmse_deg": float(best[0]),
+        "n_train_windows": len(train),
+        "n_val_windows": len(val) if val is not None else 0,
+        "setup_seconds": t0 - t_setup,
+        "train_seconds": seconds,
         "windows_per_s": len(train) * epochs / seconds if seconds > 0 else float("nan"),
-        "device": str(dev), "allocator": allocator_setting() if dev.type == "cpu" else "torch CUDA caching allocator",
-        "training": {"learning_rate": learning_rate, "batch_size": batch_size, "epochs": epochs,
-                     "eval_every": eval_every, "noise_std": noise_std, "weight_decay": weight_decay,
-                     "seed": seed, "train_stride": train_stride, "eval_input_scaling": eval_input_scaling},
+        "device": str(dev),
+        "allocator": allocator_setting() if dev.type == "cpu" else "torch CUDA caching allocator",
+        "training": {
+            "learning_rate": learning_rate,
+            "batch_size": batch_size,
+            "epochs": epochs,
+            "eval_every": eval_every,
+            "noise_std": noise_std,
+            "weight_decay": weight_decay,
+            "seed": seed,
+            "train_stride": train_stride,
+            "eval_input_scaling": eval_input_scaling,
+        },
     }
     return net, Fitted(input_channels, target_channels, in_scaler, out_scaler, info)
 
@@ -325,8 +375,14 @@ def _rate_hz(df: pd.DataFrame) -> float:
     return float(round(1.0 / np.median(np.diff(t)), 6)) if len(t) > 1 else 60.0
 
 
-def predict_trial(artifact: ModelArtifact, kinematics: pd.DataFrame, *, eval_input_scaling: EvalScaling = "per_trial",
-                  net: nn.Module | None = None, batch_size: int = 65_536) -> pd.DataFrame:
+def predict_trial(
+    artifact: ModelArtifact,
+    kinematics: pd.DataFrame,
+    *,
+    eval_input_scaling: EvalScaling = "per_trial",
+    net: nn.Module | None = None,
+    batch_size: int = 65_536,
+) -> pd.DataFrame:
     """Predictions (degrees) of ``artifact`` over a trial, one row per complete window, at its last frame.
 
     Returns a DataFrame indexed by the window-end times, columns the target (joint, plane) pairs;
@@ -334,8 +390,9 @@ def predict_trial(artifact: ModelArtifact, kinematics: pd.DataFrame, *, eval_inp
     """
     net = artifact.build_model() if net is None else net
     name = _trial_name(kinematics, 0)
-    x = normalise_inputs(trial_array(kinematics, artifact.input_channels, name=name), artifact.input_scaler,
-                         eval_input_scaling)
+    x = normalise_inputs(
+        trial_array(kinematics, artifact.input_channels, name=name), artifact.input_scaler, eval_input_scaling
+    )
     dummy = np.zeros((x.shape[0], len(artifact.target_channels)))
     data = WindowedTrials([x], [dummy], window=artifact.window)
     pred = _predict_windows(net.cpu(), data, batch_size).numpy().astype(np.float64)

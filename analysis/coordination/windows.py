@@ -86,7 +86,7 @@ def sliding_windows(x: np.ndarray, window: int) -> np.ndarray:
 
 def window_targets(y: np.ndarray, window: int) -> np.ndarray:
     """Targets aligned with :func:`sliding_windows`: the frame at which each window ends."""
-    return np.asarray(y)[window - 1:]
+    return np.asarray(y)[window - 1 :]
 
 
 def valid_window_starts(x: np.ndarray, y: np.ndarray, window: int) -> np.ndarray:
@@ -97,7 +97,7 @@ def valid_window_starts(x: np.ndarray, y: np.ndarray, window: int) -> np.ndarray
     bad = ~np.isfinite(x).all(axis=1)
     csum = np.concatenate([[0], np.cumsum(bad)])
     bad_in_window = csum[window:] - csum[:-window]
-    target_ok = np.isfinite(y[window - 1:]).all(axis=1)
+    target_ok = np.isfinite(y[window - 1 :]).all(axis=1)
     return np.flatnonzero((bad_in_window == 0) & target_ok).astype(np.int64)
 
 
@@ -116,8 +116,15 @@ class WindowedTrials:
         Torch device the frame tensors live on.
     """
 
-    def __init__(self, inputs: Sequence[np.ndarray], targets: Sequence[np.ndarray], *, window: int,
-                 stride: int = 1, device: str | torch.device = "cpu") -> None:
+    def __init__(
+        self,
+        inputs: Sequence[np.ndarray],
+        targets: Sequence[np.ndarray],
+        *,
+        window: int,
+        stride: int = 1,
+        device: str | torch.device = "cpu",
+    ) -> None:
         if len(inputs) != len(targets):
             raise ValueError(f"{len(inputs)} input trials but {len(targets)} target trials")
         if stride < 1:

@@ -35,14 +35,27 @@ from .errors import DataFormatError
 from .trial import PoseStreams, Trial, VideoStream, check_timestamps
 
 _LAZY = {
-    "read_mvnx": "mvnx", "write_mvnx": "mvnx", "MvnxDataset": "mvnx",
-    "read_lab_trial": "lab", "write_lab_trial": "lab", "LabDataset": "lab",
-    "read_bvh": "mocap", "read_asf_amc": "mocap", "PublicMocapDataset": "mocap",
-    "read_pupil": "pupil", "write_pupil_recording": "pupil", "PupilVideo": "pupil",
+    "read_mvnx": "mvnx",
+    "write_mvnx": "mvnx",
+    "MvnxDataset": "mvnx",
+    "read_lab_trial": "lab",
+    "write_lab_trial": "lab",
+    "LabDataset": "lab",
+    "read_bvh": "mocap",
+    "read_asf_amc": "mocap",
+    "PublicMocapDataset": "mocap",
+    "read_pupil": "pupil",
+    "write_pupil_recording": "pupil",
+    "PupilVideo": "pupil",
     "match_video_to_kinematics": "sync",
-    "read_pose_bag": "poses", "read_pose_csv": "poses", "write_pose_bag": "poses", "write_pose_csv": "poses",
+    "read_pose_bag": "poses",
+    "read_pose_csv": "poses",
+    "write_pose_bag": "poses",
+    "write_pose_csv": "poses",
     "align_poses": "poses",
-    "read_trial_parquet": "interim", "write_trial_parquet": "interim", "InterimDataset": "interim",
+    "read_trial_parquet": "interim",
+    "write_trial_parquet": "interim",
+    "InterimDataset": "interim",
 }
 
 

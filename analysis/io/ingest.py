@@ -116,7 +116,9 @@ def ingest_source(
     """Convert one source into ``out_root/<name>/``; return its index table."""
     root = resolve_root(spec["root"])
     if not root.exists():
-        raise FileNotFoundError(f"ingest source {name!r}: root {root} does not exist (params.yaml ingest.sources.{name}.root)")
+        raise FileNotFoundError(
+            f"ingest source {name!r}: root {root} does not exist (params.yaml ingest.sources.{name}.root)"
+        )
     ds = make_dataset(spec["layout"], root, spec.get("data_source"), spec.get("options") or {})
     index = ds.index
     if max_trials is not None and len(index) > max_trials:
@@ -201,8 +203,14 @@ def main(argv: list[str] | None = None) -> int:
     out_root = paths.INTERIM_DIR
     for name in names:
         spec = p.sources[name].model_dump()
-        table = ingest_source(name, spec, out_root=out_root, max_trials=p.max_trials_per_source,
-                              on_error=p.on_error, gap_factor=p.gap_factor)
+        table = ingest_source(
+            name,
+            spec,
+            out_root=out_root,
+            max_trials=p.max_trials_per_source,
+            on_error=p.on_error,
+            gap_factor=p.gap_factor,
+        )
         n_ok = int((table["status"] == "ok").sum()) if len(table) else 0
         print(f"{name}: {n_ok} of {len(table)} trials ingested into {paths.relative_to_root(out_root / name)}")
     return 0

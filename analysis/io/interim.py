@@ -117,11 +117,13 @@ def read_trial_parquet(path: str | os.PathLike) -> Trial:
     bad = [c for c in kin.columns if SEPARATOR not in c]
     if bad:
         raise DataFormatError(path, f"column {bad[0]!r}", "'joint|plane' column names", repr(bad[0]))
-    kin.columns = pd.MultiIndex.from_tuples([tuple(c.split(SEPARATOR, 1)) for c in kin.columns], names=list(COLUMN_LEVELS))
+    kin.columns = pd.MultiIndex.from_tuples(
+        [tuple(c.split(SEPARATOR, 1)) for c in kin.columns], names=list(COLUMN_LEVELS)
+    )
     kin.index.name = TIME_INDEX
     labels = None
     if label_cols:
-        labels = df[label_cols].rename(columns=lambda c: c[len(LABEL_PREFIX):])
+        labels = df[label_cols].rename(columns=lambda c: c[len(LABEL_PREFIX) :])
         labels.index.name = TIME_INDEX
     return Trial(
         subject_id=info["subject_id"],
@@ -138,6 +140,7 @@ def read_trial_parquet(path: str | os.PathLike) -> Trial:
 
 def interim_trial_path(root: Path, source: str, subject: str, activity: str, trial: str) -> Path:
     """``<root>/<source>/<subject>/<activity>/<trial>.parquet`` with path-safe names."""
+
     def safe(s: str) -> str:
         return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in str(s))
 
@@ -159,7 +162,9 @@ class InterimDataset(Dataset):
     opens no trial file.
     """
 
-    def __init__(self, root: str | os.PathLike, *, sources: list[str] | None = None, subset_index: pd.DataFrame | None = None):
+    def __init__(
+        self, root: str | os.PathLike, *, sources: list[str] | None = None, subset_index: pd.DataFrame | None = None
+    ):
         self.root = root
         self.sources = sources
         super().__init__(subset_index=subset_index)
@@ -167,7 +172,9 @@ class InterimDataset(Dataset):
     def create_index(self) -> pd.DataFrame:
         idx = combine_indexes(Path(self.root))
         if idx.empty:
-            raise FileNotFoundError(f"no <source>/index.csv under {self.root}: run the ingest stage (dvc repro ingest) first")
+            raise FileNotFoundError(
+                f"no <source>/index.csv under {self.root}: run the ingest stage (dvc repro ingest) first"
+            )
         if self.sources is not None:
             idx = idx[idx["source"].isin(self.sources)]
         if "status" in idx.columns:

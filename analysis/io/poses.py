@@ -112,7 +112,9 @@ def _check_quaternions(q: np.ndarray, path: os.PathLike | str, where) -> None:
     bad = np.flatnonzero(~(np.abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE))
     if bad.size:
         raise DataFormatError(
-            path, where(int(bad[0])), f"a unit quaternion (norm 1 +/- {QUATERNION_NORM_TOLERANCE:g})",
+            path,
+            where(int(bad[0])),
+            f"a unit quaternion (norm 1 +/- {QUATERNION_NORM_TOLERANCE:g})",
             f"norm {norm[bad[0]]:.6g} ({bad.size} such rows)",
         )
 
@@ -200,7 +202,9 @@ def read_pose_bag(
         reader = Reader(path)
         reader.open()
     except ReaderError as err:
-        raise DataFormatError(path, "file", "an indexed ROS1 bag (format 2.0)", f"one rosbags cannot open ({err})") from None
+        raise DataFormatError(
+            path, "file", "an indexed ROS1 bag (format 2.0)", f"one rosbags cannot open ({err})"
+        ) from None
     try:
         topics = reader.topics
         listing = ", ".join(f"{t} ({info.msgtype})" for t, info in sorted(topics.items())) or "no topics"
@@ -222,11 +226,19 @@ def read_pose_bag(
             try:
                 msg = store.deserialize_ros1(data, conn.msgtype)
             except Exception as err:
-                raise DataFormatError(path, f"message {n} on {conn.topic!r}", f"a valid {conn.msgtype}", repr(err)) from None
+                raise DataFormatError(
+                    path, f"message {n} on {conn.topic!r}", f"a valid {conn.msgtype}", repr(err)
+                ) from None
             if conn.msgtype in _TF_TYPES:
                 for tf in msg.transforms:
-                    raw[conn.topic].append((tf.child_frame_id, _stamp_ns(tf.header), bag_ns,
-                                            (tf.transform.translation, tf.transform.rotation)))
+                    raw[conn.topic].append(
+                        (
+                            tf.child_frame_id,
+                            _stamp_ns(tf.header),
+                            bag_ns,
+                            (tf.transform.translation, tf.transform.rotation),
+                        )
+                    )
             else:
                 raw[conn.topic].append(("", _stamp_ns(msg.header), bag_ns, _SINGLE_TYPES[conn.msgtype](msg)))
     except ReaderError as err:
@@ -242,26 +254,31 @@ def read_pose_bag(
             frames = sorted(set(r[0] for r in rows))
             if frame is None:
                 if len(frames) != 1:
-                    raise DataFormatError(path, f"topic {topic!r}", f"one child frame (or pass {role}_frame)",
-                                          f"child frames {frames}")
+                    raise DataFormatError(
+                        path, f"topic {topic!r}", f"one child frame (or pass {role}_frame)", f"child frames {frames}"
+                    )
                 frame = frames[0]
             rows = [r for r in rows if r[0] == frame]
             if not rows:
-                raise DataFormatError(path, f"topic {topic!r}", f"transforms with child_frame_id {frame!r}",
-                                      f"only child frames {frames}")
+                raise DataFormatError(
+                    path, f"topic {topic!r}", f"transforms with child_frame_id {frame!r}", f"only child frames {frames}"
+                )
         t_ns = np.array([r[1] if time_source == "header" else r[2] for r in rows], dtype=np.int64)
         values = np.array([[p.x, p.y, p.z, q.x, q.y, q.z, q.w] for *_, (p, q) in rows], dtype=np.float64)
         label = f"{topic!r}" + (f" frame {frame!r}" if frame else "")
         zero = np.flatnonzero(t_ns == 0)
         if zero.size:
-            raise DataFormatError(path, f"{label} message {zero[0]}", "a set header stamp",
-                                  "0 (unset; read with time_source='bag')")
+            raise DataFormatError(
+                path, f"{label} message {zero[0]}", "a set header stamp", "0 (unset; read with time_source='bag')"
+            )
         dt = np.diff(t_ns)
         bad = np.flatnonzero(dt <= 0)
         if bad.size:
             i = int(bad[0]) + 1
             raise DataFormatError(
-                path, f"{label} message {i}", f"{time_source} stamps strictly increasing",
+                path,
+                f"{label} message {i}",
+                f"{time_source} stamps strictly increasing",
                 f"{t_ns[i] / 1e9:.9f} s after {t_ns[i - 1] / 1e9:.9f} s ({'duplicated' if dt[i - 1] == 0 else 'decreasing'})",
             )
         _check_quaternions(values[:, 3:], path, lambda i, label=label: f"{label} message {i}")
@@ -310,8 +327,11 @@ def write_pose_bag(
     """
     path = Path(path)
     kind = msgtype.rsplit("/", 1)[-1]
-    full = {"PoseStamped": "geometry_msgs/msg/PoseStamped", "TransformStamped": "geometry_msgs/msg/TransformStamped",
-            "TFMessage": _TF_TYPES[0]}
+    full = {
+        "PoseStamped": "geometry_msgs/msg/PoseStamped",
+        "TransformStamped": "geometry_msgs/msg/TransformStamped",
+        "TFMessage": _TF_TYPES[0],
+    }
     if kind not in full:
         raise ValueError(f"msgtype must be one of {tuple(full)}, got {msgtype!r}")
     streams = [("estimate", estimate_df, estimate_topic, child_frame_ids[0])]
@@ -339,7 +359,8 @@ def write_pose_bag(
             else:
                 vec = T["geometry_msgs/msg/Vector3"](x=row[0], y=row[1], z=row[2])
                 msg = T["geometry_msgs/msg/TransformStamped"](
-                    header=header, child_frame_id=child,
+                    header=header,
+                    child_frame_id=child,
                     transform=T["geometry_msgs/msg/Transform"](translation=vec, rotation=quat),
                 )
                 if kind == "TFMessage":
@@ -350,8 +371,10 @@ def write_pose_bag(
     tmp = _tmp_sibling(path)
     try:
         with Writer(tmp) as writer:
-            conns = {topic: writer.add_connection(topic, full[kind], typestore=store)
-                     for topic in dict.fromkeys(s[2] for s in streams)}
+            conns = {
+                topic: writer.add_connection(topic, full[kind], typestore=store)
+                for topic in dict.fromkeys(s[2] for s in streams)
+            }
             for ns, topic, data in messages:
                 writer.write(conns[topic], ns, data)
         os.replace(tmp, path)
@@ -456,8 +479,12 @@ def read_pose_csv(
                 continue
             fields = [f.strip() for f in line.rstrip("\r\n").split(",")]
             if len(fields) != n_cols:
-                raise DataFormatError(path, f"line {lineno}", f"{n_cols} comma-separated values ({', '.join(CSV_COLUMNS)})",
-                                      f"{len(fields)} values")
+                raise DataFormatError(
+                    path,
+                    f"line {lineno}",
+                    f"{n_cols} comma-separated values ({', '.join(CSV_COLUMNS)})",
+                    f"{len(fields)} values",
+                )
             if first:
                 first = False
                 if not any(_is_number(f) for f in fields[1:]):
@@ -473,7 +500,9 @@ def read_pose_csv(
                 try:
                     row_i.append(_parse_int(fields[k]))
                 except ValueError:
-                    raise DataFormatError(path, f"line {lineno}, column {name!r}", "an integer", repr(fields[k])) from None
+                    raise DataFormatError(
+                        path, f"line {lineno}, column {name!r}", "an integer", repr(fields[k])
+                    ) from None
             if not 0 <= row_i[1] < 10**9:
                 raise DataFormatError(path, f"line {lineno}, column 'nsecs'", "an integer in [0, 1e9)", str(row_i[1]))
             if not fields[0]:
@@ -492,13 +521,21 @@ def read_pose_csv(
     if back.size:
         i = back[0] + 1
         kind = "repeated" if dc[back[0]] == 0 else "a jump backwards"
-        raise DataFormatError(path, f"line {lines[i]}, column 'counter'", "a counter larger than the previous row's",
-                              f"{counter[i]} after {counter[i - 1]} ({kind})")
+        raise DataFormatError(
+            path,
+            f"line {lines[i]}, column 'counter'",
+            "a counter larger than the previous row's",
+            f"{counter[i]} after {counter[i - 1]} ({kind})",
+        )
     ok = np.asarray(status_ok)
     n_invalid = int((~ok).sum())
     if not ok.any():
-        raise DataFormatError(path, "column 'status'", f"at least one row with a valid status {tuple(valid_status)}",
-                              f"none in {len(ok)} rows")
+        raise DataFormatError(
+            path,
+            "column 'status'",
+            f"at least one row with a valid status {tuple(valid_status)}",
+            f"none in {len(ok)} rows",
+        )
     t_ns = iv[ok, 0] * 10**9 + iv[ok, 1]
     vlines = lines[ok]
     dt = np.diff(t_ns)
@@ -506,8 +543,12 @@ def read_pose_csv(
     if bad.size:
         i = bad[0] + 1
         kind = "duplicated" if dt[bad[0]] == 0 else "decreasing"
-        raise DataFormatError(path, f"line {vlines[i]}", "time (secs + nsecs) strictly increasing over valid rows",
-                              f"{t_ns[i] / 1e9:.9f} s after {t_ns[i - 1] / 1e9:.9f} s ({kind})")
+        raise DataFormatError(
+            path,
+            f"line {vlines[i]}",
+            "time (secs + nsecs) strictly increasing over valid rows",
+            f"{t_ns[i] / 1e9:.9f} s after {t_ns[i - 1] / 1e9:.9f} s ({kind})",
+        )
     values = np.asarray(floats, dtype=np.float64)[ok]
     _check_quaternions(values[:, 3:], path, lambda i: f"line {vlines[i]}")
     if n_invalid:
@@ -661,8 +702,9 @@ def align_poses(
         "n_in_gaps": n_in_gaps,
         "max_gap_s": float(max_gap_s),
     }
-    est_out = pd.DataFrame(estimate.loc[:, list(POSE_COLUMNS)].to_numpy(dtype=np.float64)[keep],
-                           index=index, columns=list(POSE_COLUMNS))
+    est_out = pd.DataFrame(
+        estimate.loc[:, list(POSE_COLUMNS)].to_numpy(dtype=np.float64)[keep], index=index, columns=list(POSE_COLUMNS)
+    )
     tru_out = pd.DataFrame(np.column_stack([pos, quat]), index=index.copy(), columns=list(POSE_COLUMNS))
     for df, src in ((est_out, estimate), (tru_out, truth)):
         df.attrs.update({k: v for k, v in src.attrs.items() if k in ("topic", "source_path", "msgtype")})

@@ -248,7 +248,9 @@ class _VideoFile:
                 pts.append(packet.pts)
                 key.append(packet.is_keyframe)
         except av.FFmpegError as err:
-            raise DataFormatError(self.path, "container", "a readable video stream", f"a demuxing error ({err})") from None
+            raise DataFormatError(
+                self.path, "container", "a readable video stream", f"a demuxing error ({err})"
+            ) from None
         finally:
             container.close()
         if not pts:
@@ -303,7 +305,9 @@ class _VideoFile:
             self._decoder = None
             raise DataFormatError(self.path, f"frame {i}", "a decodable frame", f"a decoding error ({err})") from None
         self._decoder = None
-        raise DataFormatError(self.path, f"frame {i}", f"a decodable frame with pts {target}", "the decoder never produced it")
+        raise DataFormatError(
+            self.path, f"frame {i}", f"a decodable frame with pts {target}", "the decoder never produced it"
+        )
 
     def close(self) -> None:
         if self._container is not None:
@@ -330,10 +334,16 @@ class _FrameFolder:
             with av.open(str(path)) as container:
                 rgb = next(container.decode(video=0)).to_ndarray(format="rgb24")
         except (av.FFmpegError, StopIteration, IndexError) as err:
-            raise DataFormatError(path, "image", "a decodable JPEG or PNG image", f"one that is not ({err!r})") from None
+            raise DataFormatError(
+                path, "image", "a decodable JPEG or PNG image", f"one that is not ({err!r})"
+            ) from None
         if hasattr(self, "shape") and rgb.shape != self.shape:
-            raise DataFormatError(path, "image size", f"{self.shape[1]}x{self.shape[0]} like the first frame",
-                                  f"{rgb.shape[1]}x{rgb.shape[0]}")
+            raise DataFormatError(
+                path,
+                "image size",
+                f"{self.shape[1]}x{self.shape[0]} like the first frame",
+                f"{rgb.shape[1]}x{rgb.shape[0]}",
+            )
         return rgb
 
     def close(self) -> None:
@@ -548,7 +558,11 @@ class PupilVideo:
         if selection.n_skipped:
             logger.info(
                 "%s: %d of %d target times at %g Hz had no frame within %.3f s (dropped frames) and were skipped",
-                self.path, selection.n_skipped, n_targets, rate_hz, tol,
+                self.path,
+                selection.n_skipped,
+                n_targets,
+                rate_hz,
+                tol,
             )
         return selection
 
@@ -565,7 +579,9 @@ class PupilVideo:
             self.pupil_time_s[idx],
             self.timestamps_s[idx],
             None if self.unix_time_s is None else self.unix_time_s[idx],
-            None if self.start_time_system_s is None else {
+            None
+            if self.start_time_system_s is None
+            else {
                 "start_time_system_s": self.start_time_system_s,
                 "start_time_synced_s": self.start_time_synced_s,
             },
@@ -746,8 +762,12 @@ def write_pupil_recording(
             "recording_software_name": "analysis.io.pupil",
             "recording_software_version": "1.0",
             # derived from the recording's own clock, so the same recording gives the same file
-            "recording_uuid": str(uuid.uuid5(uuid.NAMESPACE_URL, f"analysis.io.pupil/{start_time_system_s!r}/"
-                                             f"{start_time_synced_s!r}/{t.size}/{t[0]!r}/{t[-1]!r}")),
+            "recording_uuid": str(
+                uuid.uuid5(
+                    uuid.NAMESPACE_URL,
+                    f"analysis.io.pupil/{start_time_system_s!r}/{start_time_synced_s!r}/{t.size}/{t[0]!r}/{t[-1]!r}",
+                )
+            ),
             "start_time_synced_s": float(start_time_synced_s),
             "start_time_system_s": float(start_time_system_s),
             "system_info": "written by analysis.io.pupil.write_pupil_recording",

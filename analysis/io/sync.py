@@ -144,12 +144,18 @@ def match_video_to_kinematics(
     if n_lead:
         logger.warning(
             "%s: camera started before the suit: dropped %d leading video frame(s) (%s; suit starts at %.3f s)",
-            where, n_lead, _span(v[:first]), k[0],
+            where,
+            n_lead,
+            _span(v[:first]),
+            k[0],
         )
     if n_trail:
         logger.warning(
             "%s: suit stopped before the camera: dropped %d trailing video frame(s) (%s; suit stops at %.3f s)",
-            where, n_trail, _span(v[stop:]), k[-1],
+            where,
+            n_trail,
+            _span(v[stop:]),
+            k[-1],
         )
 
     vv = v[first:stop]

@@ -88,8 +88,15 @@ class RegionCNN:
     """Factory of the network (kept free of a torch import at module import time)."""
 
     @staticmethod
-    def build(n_inputs: int, window: int, n_classes: int, channels: Sequence[int], kernel_size: int,
-              hidden_size: int, dropout: float):
+    def build(
+        n_inputs: int,
+        window: int,
+        n_classes: int,
+        channels: Sequence[int],
+        kernel_size: int,
+        hidden_size: int,
+        dropout: float,
+    ):
         """The ``torch.nn.Sequential`` network; input ``(batch, n_inputs, window)``, output class logits."""
         nn = _torch().nn
         layers: list = []
@@ -97,8 +104,13 @@ class RegionCNN:
         for c in channels:
             layers += [nn.Conv1d(c_in, c, kernel_size, padding="same"), nn.ReLU()]
             c_in = c
-        layers += [nn.Flatten(), nn.Linear(c_in * window, hidden_size), nn.ReLU(), nn.Dropout(dropout),
-                   nn.Linear(hidden_size, n_classes)]
+        layers += [
+            nn.Flatten(),
+            nn.Linear(c_in * window, hidden_size),
+            nn.ReLU(),
+            nn.Dropout(dropout),
+            nn.Linear(hidden_size, n_classes),
+        ]
         return nn.Sequential(*layers)
 
 
@@ -133,10 +145,23 @@ class TimeHistoryClassifier:
         Mean training loss per epoch.
     """
 
-    def __init__(self, classes: Sequence[str], *, window: int = 20, channels: Sequence[int] = (32, 32),
-                 kernel_size: int = 5, hidden_size: int = 64, dropout: float = 0.1, epochs: int = 20,
-                 batch_size: int = 256, learning_rate: float = 1e-3, weight_decay: float = 0.0, seed: int = 0,
-                 device: str | None = None, n_threads: int | None = None):
+    def __init__(
+        self,
+        classes: Sequence[str],
+        *,
+        window: int = 20,
+        channels: Sequence[int] = (32, 32),
+        kernel_size: int = 5,
+        hidden_size: int = 64,
+        dropout: float = 0.1,
+        epochs: int = 20,
+        batch_size: int = 256,
+        learning_rate: float = 1e-3,
+        weight_decay: float = 0.0,
+        seed: int = 0,
+        device: str | None = None,
+        n_threads: int | None = None,
+    ):
         self.classes = classes
         self.window = window
         self.channels = channels
@@ -184,8 +209,15 @@ class TimeHistoryClassifier:
         self.scale_ = np.maximum(flat.std(axis=0), 1e-6)
         x = torch.from_numpy(((windows - self.mean_) / self.scale_).transpose(0, 2, 1).copy()).to(dev)
         yt = torch.from_numpy(y).to(dev)
-        net = RegionCNN.build(windows.shape[2], self.window, len(self.classes), self.channels, self.kernel_size,
-                              self.hidden_size, self.dropout).to(dev)
+        net = RegionCNN.build(
+            windows.shape[2],
+            self.window,
+            len(self.classes),
+            self.channels,
+            self.kernel_size,
+            self.hidden_size,
+            self.dropout,
+        ).to(dev)
         opt = torch.optim.Adam(net.parameters(), lr=self.learning_rate, weight_decay=self.weight_decay)
         loss_fn = torch.nn.CrossEntropyLoss()
         rng = np.random.default_rng(self.seed)
@@ -195,7 +227,7 @@ class TimeHistoryClassifier:
             order = torch.from_numpy(rng.permutation(y.size)).to(dev)
             total = 0.0
             for start in range(0, y.size, self.batch_size):
-                b = order[start:start + self.batch_size]
+                b = order[start : start + self.batch_size]
                 opt.zero_grad()
                 loss = loss_fn(net(x[b]), yt[b])
                 loss.backward()
@@ -218,7 +250,7 @@ class TimeHistoryClassifier:
         out = []
         with torch.no_grad(), _threads(self.n_threads):
             for start in range(0, x.shape[0], 8192):
-                out.append(torch.softmax(self.network_(x[start:start + 8192].to(dev)), dim=1).cpu().numpy())
+                out.append(torch.softmax(self.network_(x[start : start + 8192].to(dev)), dim=1).cpu().numpy())
         return np.concatenate(out) if out else np.zeros((0, len(self.classes)), dtype=np.float32)
 
     def predict(self, windows: np.ndarray) -> np.ndarray:

@@ -90,8 +90,10 @@ def read_design(course_dir: str | os.PathLike) -> pd.DataFrame:
     """``trials.csv`` of a course folder, validated (required columns, known speeds)."""
     path = Path(course_dir) / "trials.csv"
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: no course design (trials.csv); run the generate stage or point "
-                                "localization.course_dir at a course folder")
+        raise FileNotFoundError(
+            f"{path}: no course design (trials.csv); run the generate stage or point "
+            "localization.course_dir at a course folder"
+        )
     design = pd.read_csv(path)
     missing = [c for c in DESIGN_COLUMNS if c not in design.columns]
     if missing:
@@ -113,12 +115,14 @@ def _file(course_dir: Path, files: str, suffix: str, csv: Path, line: int) -> Pa
     raise DataFormatError(csv, f"line {line}, column 'files'", f"a file ending in {suffix!r}", repr(files)[:80])
 
 
-def _load_one(course_dir: Path, row, line: int, *, source: str, estimate_topic: str, truth_topic: str,
-              max_gap_s: float) -> CourseRecording:
+def _load_one(
+    course_dir: Path, row, line: int, *, source: str, estimate_topic: str, truth_topic: str, max_gap_s: float
+) -> CourseRecording:
     csv = course_dir / "trials.csv"
     if source == "bag":
-        streams = read_pose_bag(_file(course_dir, row.files, ".bag", csv, line), estimate_topic=estimate_topic,
-                                truth_topic=truth_topic)
+        streams = read_pose_bag(
+            _file(course_dir, row.files, ".bag", csv, line), estimate_topic=estimate_topic, truth_topic=truth_topic
+        )
         est_raw, tru_raw = streams.estimate, streams.truth
     elif source == "csv":
         est_raw = read_pose_csv(_file(course_dir, row.files, "_tango.csv", csv, line))
@@ -129,16 +133,33 @@ def _load_one(course_dir: Path, row, line: int, *, source: str, estimate_topic: 
     shift_s = (int(tru_raw.attrs["start_time_ns"]) - int(aligned.estimate.attrs["start_time_ns"])) / 1e9
     t_full = tru_raw.index.to_numpy(dtype=float) + shift_s
     span = (t_full >= -1e-9) & (t_full <= float(aligned.estimate.index[-1]) + 1e-9)
-    truth_full = pd.DataFrame(tru_raw.to_numpy()[span], columns=tru_raw.columns,
-                              index=pd.Index(t_full[span], name=aligned.truth.index.name))
+    truth_full = pd.DataFrame(
+        tru_raw.to_numpy()[span], columns=tru_raw.columns, index=pd.Index(t_full[span], name=aligned.truth.index.name)
+    )
     regions = RegionMap.from_file(_file(course_dir, row.files, "_scene.json", csv, line))
-    return CourseRecording(str(row.subject_id), str(row.speed), map_name(row.map_laps), int(row.trial), str(row.stem),
-                           aligned.estimate, aligned.truth, truth_full, regions)
+    return CourseRecording(
+        str(row.subject_id),
+        str(row.speed),
+        map_name(row.map_laps),
+        int(row.trial),
+        str(row.stem),
+        aligned.estimate,
+        aligned.truth,
+        truth_full,
+        regions,
+    )
 
 
-def load_course(course_dir: str | os.PathLike, *, source: str = "bag", estimate_topic: str = "/tango/pose",
-                truth_topic: str = "/vicon/shank", max_gap_s: float = 0.1, subjects: Sequence[str] | None = None,
-                progress: bool = False) -> list[CourseRecording]:
+def load_course(
+    course_dir: str | os.PathLike,
+    *,
+    source: str = "bag",
+    estimate_topic: str = "/tango/pose",
+    truth_topic: str = "/vicon/shank",
+    max_gap_s: float = 0.1,
+    subjects: Sequence[str] | None = None,
+    progress: bool = False,
+) -> list[CourseRecording]:
     """Every trial of a course folder (design order sorted by subject, map, speed, trial).
 
     Parameters
@@ -168,6 +189,15 @@ def load_course(course_dir: str | os.PathLike, *, source: str = "bag", estimate_
     if subjects is not None:
         design = design[design["subject_id"].isin([str(s) for s in subjects])]
     design = design.sort_values(["subject_id", "map_laps", "speed", "trial"], kind="stable")
-    return [_load_one(course_dir, r, int(r.csv_line), source=source, estimate_topic=estimate_topic,
-                      truth_topic=truth_topic, max_gap_s=max_gap_s)
-            for r in tqdm(list(design.itertuples()), desc="course trials", unit="trial", disable=not progress)]
+    return [
+        _load_one(
+            course_dir,
+            r,
+            int(r.csv_line),
+            source=source,
+            estimate_topic=estimate_topic,
+            truth_topic=truth_topic,
+            max_gap_s=max_gap_s,
+        )
+        for r in tqdm(list(design.itertuples()), desc="course trials", unit="trial", disable=not progress)
+    ]

@@ -36,13 +36,29 @@ def _bars(ax, groups: Sequence[str], series: Mapping[str, tuple[Sequence[float],
     for k, (name, (mean, sd)) in enumerate(series.items()):
         m = np.asarray(mean, dtype=float)
         s = np.nan_to_num(np.asarray(sd, dtype=float))
-        ax.bar(x + (k - (len(series) - 1) / 2) * width, m, width, yerr=s, capsize=2, label=name,
-               color=colours[k % len(colours)], error_kw={"lw": 0.8})
+        ax.bar(
+            x + (k - (len(series) - 1) / 2) * width,
+            m,
+            width,
+            yerr=s,
+            capsize=2,
+            label=name,
+            color=colours[k % len(colours)],
+            error_kw={"lw": 0.8},
+        )
     ax.set_xticks(x, groups)
 
 
-def plot_by_map(trials: pd.DataFrame, measure: str, *, speed: str | None = None, classifiers: Sequence[str] = (),
-                ylabel: str = "", title: str = "", scale: float = 1.0):
+def plot_by_map(
+    trials: pd.DataFrame,
+    measure: str,
+    *,
+    speed: str | None = None,
+    classifiers: Sequence[str] = (),
+    ylabel: str = "",
+    title: str = "",
+    scale: float = 1.0,
+):
     """Bars of ``measure`` by map: per speed (``speed=None``, Fig 3.5) or per classifier for one speed (3.6-3.9).
 
     ``trials`` is the per-trial table of :func:`analysis.localization.protocol.trial_table`; ``scale``
@@ -66,8 +82,10 @@ def plot_by_map(trials: pd.DataFrame, measure: str, *, speed: str | None = None,
         for c in classifiers:
             s_c = sm[(sm["classifier"] == c) & (sm["speed"] == speed)]
             t_c = trials[(trials["classifier"] == c) & (trials["speed"] == speed)]
-            series[CLASSIFIER_LABELS.get(c, c)] = ([s_c[s_c["map"] == m][measure].mean() * scale for m in maps],
-                                                   [t_c[t_c["map"] == m][measure].std() * scale for m in maps])
+            series[CLASSIFIER_LABELS.get(c, c)] = (
+                [s_c[s_c["map"] == m][measure].mean() * scale for m in maps],
+                [t_c[t_c["map"] == m][measure].std() * scale for m in maps],
+            )
         colours = [PALETTE[5], PALETTE[2]]
     _bars(ax, maps, series, colours)
     ax.set_ylabel(ylabel)
@@ -85,10 +103,12 @@ def plot_anticipation(anticipation: pd.DataFrame, transitions: pd.DataFrame, cur
     fig, (ax0, ax1) = new_figure(1, 2, aspect=0.4)
     horizons = sorted(anticipation["horizon_s"].unique())
     data = [current["lead_s"].to_numpy(float)] + [
-        transitions.loc[transitions["horizon_s"] == h, "lead_s"].to_numpy(float) for h in horizons]
+        transitions.loc[transitions["horizon_s"] == h, "lead_s"].to_numpy(float) for h in horizons
+    ]
     labels = ["0 (current)"] + [f"{h:g}" for h in horizons]
-    ax0.boxplot([d if d.size else [np.nan] for d in data], tick_labels=labels, showfliers=True,
-                flierprops={"markersize": 2})
+    ax0.boxplot(
+        [d if d.size else [np.nan] for d in data], tick_labels=labels, showfliers=True, flierprops={"markersize": 2}
+    )
     ax0.axhline(0, color="0.5", lw=0.8)
     for k, h in enumerate([0.0, *horizons], start=1):
         ax0.plot([k - 0.4, k + 0.4], [h, h], color=PALETTE[3], lw=1, ls=":")
@@ -96,17 +116,28 @@ def plot_anticipation(anticipation: pd.DataFrame, transitions: pd.DataFrame, cur
     ax0.set_ylabel("lead of announcement (s)\n(> 0: before the true transition)")
     ax0.set_title("how early transitions are announced")
     per = anticipation.groupby("horizon_s")
-    ax1.bar(np.arange(len(horizons)) - 0.2, per["false_per_min"].mean(), 0.4, color=PALETTE[3],
-            label="false announcements / min")
+    ax1.bar(
+        np.arange(len(horizons)) - 0.2,
+        per["false_per_min"].mean(),
+        0.4,
+        color=PALETTE[3],
+        label="false announcements / min",
+    )
     ax1.set_xticks(np.arange(len(horizons)), [f"{h:g}" for h in horizons])
     ax1.set_xlabel("horizon (s)")
     ax1.set_ylabel("false announcements per minute")
     ax2 = ax1.twinx()
-    ax2.bar(np.arange(len(horizons)) + 0.2, 100.0 * per["n_missed"].sum() / per["n_true_transitions"].sum(), 0.4,
-            color=PALETTE[5], label="missed transitions (%)")
+    ax2.bar(
+        np.arange(len(horizons)) + 0.2,
+        100.0 * per["n_missed"].sum() / per["n_true_transitions"].sum(),
+        0.4,
+        color=PALETTE[5],
+        label="missed transitions (%)",
+    )
     ax2.set_ylabel("missed transitions (%)")
     ax1.set_title("the cost of anticipating")
     handles = ax1.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
-    ax1.legend(handles, [h.get_label() for h in handles], fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.22),
-               ncols=2)
+    ax1.legend(
+        handles, [h.get_label() for h in handles], fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.22), ncols=2
+    )
     return fig

@@ -26,8 +26,19 @@ from .data import CourseRecording
 from .regions import OUTSIDE, REGION_LABELS
 from .transitions import TransitionMatch, detect_transitions, match_transitions
 
-__all__ = ["CLASSES", "Fold", "PreparedTrial", "evaluate_labels", "instantaneous_predictions", "localisation_rmse_m",
-           "make_folds", "prepare_trial", "run_cnn", "trial_folds", "trial_table"]
+__all__ = [
+    "CLASSES",
+    "Fold",
+    "PreparedTrial",
+    "evaluate_labels",
+    "instantaneous_predictions",
+    "localisation_rmse_m",
+    "make_folds",
+    "prepare_trial",
+    "run_cnn",
+    "trial_folds",
+    "trial_table",
+]
 
 
 @dataclass
@@ -48,8 +59,9 @@ class PreparedTrial:
         return self.rec.key
 
 
-def prepare_trial(rec: CourseRecording, *, window: int, truth_use_z: bool = False, device_height_m: float = 0.4,
-                  z_tol_m: float = 0.0) -> PreparedTrial:
+def prepare_trial(
+    rec: CourseRecording, *, window: int, truth_use_z: bool = False, device_height_m: float = 0.4, z_tol_m: float = 0.0
+) -> PreparedTrial:
     """Label a recording: true regions from the Vicon position, instantaneous estimate from the estimate's (X, Y).
 
     ``truth_use_z`` also checks the regions' floor-height ranges with the truth's Z minus ``device_height_m``.
@@ -62,13 +74,21 @@ def prepare_trial(rec: CourseRecording, *, window: int, truth_use_z: bool = Fals
     def truth_lookup(p):
         return rec.regions.lookup(p[:, 0], p[:, 1], p[:, 2] if truth_use_z else None, **zkw)
 
-    return PreparedTrial(rec, rec.estimate.index.to_numpy(float), est, truth_lookup(tru),
-                         rec.truth_full.index.to_numpy(float), truth_lookup(full),
-                         rec.regions.lookup(est[:, 0], est[:, 1]), make_windows(est, window))
+    return PreparedTrial(
+        rec,
+        rec.estimate.index.to_numpy(float),
+        est,
+        truth_lookup(tru),
+        rec.truth_full.index.to_numpy(float),
+        truth_lookup(full),
+        rec.regions.lookup(est[:, 0], est[:, 1]),
+        make_windows(est, window),
+    )
 
 
-def trial_folds(keys: Sequence[str], *, scheme: str = "loto", n_folds: int | None = None,
-                seed: int = 0) -> list[tuple[list[str], list[str]]]:
+def trial_folds(
+    keys: Sequence[str], *, scheme: str = "loto", n_folds: int | None = None, seed: int = 0
+) -> list[tuple[list[str], list[str]]]:
     """Train/test splits over the trials of one subject and map.
 
     ``loto``: each trial is the test set once. ``group_kfold``: the trials, shuffled with ``seed``, are dealt
@@ -102,8 +122,9 @@ class Fold:
     test: tuple[str, ...]
 
 
-def make_folds(trials: Sequence[PreparedTrial], *, scheme: str = "loto", n_folds: int | None = None,
-               seed: int = 0) -> list[Fold]:
+def make_folds(
+    trials: Sequence[PreparedTrial], *, scheme: str = "loto", n_folds: int | None = None, seed: int = 0
+) -> list[Fold]:
     """Folds for every subject and map condition; raises if a fold leaks (test in train, or another subject/map)."""
     by_group: dict[tuple[str, str], list[PreparedTrial]] = {}
     for p in trials:
@@ -120,9 +141,16 @@ def make_folds(trials: Sequence[PreparedTrial], *, scheme: str = "loto", n_folds
     return folds
 
 
-def run_cnn(trials: Sequence[PreparedTrial], folds: Sequence[Fold], make_classifier: Callable[[int], TimeHistoryClassifier],
-            *, horizon_s: float = 0.0, train_stride: int = 1, progress: bool = False,
-            desc: str = "CNN folds") -> dict[str, np.ndarray]:
+def run_cnn(
+    trials: Sequence[PreparedTrial],
+    folds: Sequence[Fold],
+    make_classifier: Callable[[int], TimeHistoryClassifier],
+    *,
+    horizon_s: float = 0.0,
+    train_stride: int = 1,
+    progress: bool = False,
+    desc: str = "CNN folds",
+) -> dict[str, np.ndarray]:
     """Train one classifier per fold and label its test trials; returns ``{trial key: labels}``.
 
     ``make_classifier(fold_index)`` returns an unfitted classifier. The target of a window is the true
@@ -138,8 +166,11 @@ def run_cnn(trials: Sequence[PreparedTrial], folds: Sequence[Fold], make_classif
         xs, ys = [], []
         for k in fold.train:
             p = by_key[k]
-            y = p.truth_labels if horizon_s == 0 else region_targets(p.times_s, p.truth_full_times_s,
-                                                                     p.truth_full_labels, horizon_s)
+            y = (
+                p.truth_labels
+                if horizon_s == 0
+                else region_targets(p.times_s, p.truth_full_times_s, p.truth_full_labels, horizon_s)
+            )
             keep = np.flatnonzero(y != OUTSIDE)[::train_stride]
             xs.append(p.windows[keep])
             ys.append(y[keep])
@@ -154,8 +185,15 @@ def run_cnn(trials: Sequence[PreparedTrial], folds: Sequence[Fold], make_classif
     return out
 
 
-def evaluate_labels(p: PreparedTrial, labels: np.ndarray, *, max_lag_s: float, alias: Mapping[str, str] | None = None,
-                    lead_s: float = 0.0, target_labels: np.ndarray | None = None) -> tuple[dict, TransitionMatch]:
+def evaluate_labels(
+    p: PreparedTrial,
+    labels: np.ndarray,
+    *,
+    max_lag_s: float,
+    alias: Mapping[str, str] | None = None,
+    lead_s: float = 0.0,
+    target_labels: np.ndarray | None = None,
+) -> tuple[dict, TransitionMatch]:
     """Per-trial measures of one classifier's labels (at the estimate's timesteps).
 
     Returns ``({rca_percent, n_true_transitions, n_matched, n_missed, n_spurious, temporal_error_s,
@@ -187,12 +225,29 @@ def localisation_rmse_m(p: PreparedTrial) -> float:
     return float(np.sqrt(np.mean(np.sum(d * d, axis=1))))
 
 
-_TRANS_ID = ["type", "from_region", "to_region", "true_time_s", "est_time_s", "error_s", "lead_s", "subject", "map",
-             "speed", "trial", "key"]
+_TRANS_ID = [
+    "type",
+    "from_region",
+    "to_region",
+    "true_time_s",
+    "est_time_s",
+    "error_s",
+    "lead_s",
+    "subject",
+    "map",
+    "speed",
+    "trial",
+    "key",
+]
 
 
-def trial_table(trials: Sequence[PreparedTrial], predictions: Mapping[str, Mapping[str, np.ndarray]], *,
-                max_lag_s: float, alias: Mapping[str, str] | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def trial_table(
+    trials: Sequence[PreparedTrial],
+    predictions: Mapping[str, Mapping[str, np.ndarray]],
+    *,
+    max_lag_s: float,
+    alias: Mapping[str, str] | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per-trial measures of every classifier, and every matched transition.
 
     ``predictions`` maps classifier name -> trial key -> labels. Returns ``(trials, transitions)``: one row
@@ -201,8 +256,7 @@ def trial_table(trials: Sequence[PreparedTrial], predictions: Mapping[str, Mappi
     """
     rows, trans = [], []
     for p in trials:
-        ident = {"subject": p.rec.subject, "map": p.rec.map, "speed": p.rec.speed, "trial": p.rec.trial,
-                 "key": p.key}
+        ident = {"subject": p.rec.subject, "map": p.rec.map, "speed": p.rec.speed, "trial": p.rec.trial, "key": p.key}
         rmse = localisation_rmse_m(p)
         for name, preds in predictions.items():
             res, m = evaluate_labels(p, preds[p.key], max_lag_s=max_lag_s, alias=alias)

@@ -77,7 +77,7 @@ def points_in_polygon(x, y, polygon, *, edge_tol_m: float = 1e-9) -> np.ndarray:
         raise ValueError(f"polygon must be (n >= 3, 2) vertices, got shape {poly.shape}")
     out = np.zeros(x.shape, dtype=bool)
     lo, hi = poly.min(axis=0) - edge_tol_m, poly.max(axis=0) + edge_tol_m
-    near = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])   # only points in the bounding box
+    near = (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])  # only points in the bounding box
     x, y = x[near], y[near]
     # all edges at once: edge k runs from vertex a_k to vertex b_k = a_{k+1} (closing edge included)
     a, b = poly, np.roll(poly, -1, axis=0)
@@ -85,7 +85,7 @@ def points_in_polygon(x, y, polygon, *, edge_tol_m: float = 1e-9) -> np.ndarray:
     straddles = (a[:, 1] > py) != (b[:, 1] > py)
     with np.errstate(divide="ignore", invalid="ignore"):
         x_cross = a[:, 0] + (py - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    inside = (np.count_nonzero(straddles & (px < x_cross), axis=1) % 2) == 1      # even-odd rule
+    inside = (np.count_nonzero(straddles & (px < x_cross), axis=1) % 2) == 1  # even-odd rule
     d = b - a
     length2 = np.einsum("ij,ij->i", d, d)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -133,8 +133,12 @@ class RegionMap:
         """Build from a scene dict (its ``regions`` list); bad entries raise :class:`DataFormatError`."""
         regs = scene.get("regions") if isinstance(scene, dict) else None
         if not isinstance(regs, list) or not regs:
-            raise DataFormatError(path, "key 'regions'", "a non-empty list of regions",
-                                  "nothing" if regs is None else repr(type(regs).__name__))
+            raise DataFormatError(
+                path,
+                "key 'regions'",
+                "a non-empty list of regions",
+                "nothing" if regs is None else repr(type(regs).__name__),
+            )
         out = []
         for i, r in enumerate(regs):
             where = f"regions[{i}]"
@@ -146,18 +150,27 @@ class RegionMap:
             try:
                 poly = np.asarray(r["polygon"], dtype=float)
             except (TypeError, ValueError):
-                raise DataFormatError(path, f"{where}.polygon", "a list of [x, y] vertices", repr(r["polygon"])[:60]) from None
+                raise DataFormatError(
+                    path, f"{where}.polygon", "a list of [x, y] vertices", repr(r["polygon"])[:60]
+                ) from None
             if poly.ndim != 2 or poly.shape[1] != 2 or poly.shape[0] < 3 or not np.isfinite(poly).all():
-                raise DataFormatError(path, f"{where}.polygon", "at least 3 finite [x, y] vertices",
-                                      f"an array of shape {poly.shape}")
+                raise DataFormatError(
+                    path, f"{where}.polygon", "at least 3 finite [x, y] vertices", f"an array of shape {poly.shape}"
+                )
             z_min, z_max = r["z_min"], r["z_max"]
-            if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (z_min, z_max)) \
-                    or not z_min <= z_max:
-                raise DataFormatError(path, f"{where}.z_min/z_max", "numbers with z_min <= z_max", f"{z_min!r}, {z_max!r}")
+            if (
+                not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (z_min, z_max))
+                or not z_min <= z_max
+            ):
+                raise DataFormatError(
+                    path, f"{where}.z_min/z_max", "numbers with z_min <= z_max", f"{z_min!r}, {z_max!r}"
+                )
             label = r["label"]
             if not isinstance(label, str) or not label:
                 raise DataFormatError(path, f"{where}.label", "a non-empty string", repr(label))
-            out.append(Region(label, tuple(map(tuple, poly.tolist())), float(z_min), float(z_max), str(r.get("ref", ""))))
+            out.append(
+                Region(label, tuple(map(tuple, poly.tolist())), float(z_min), float(z_max), str(r.get("ref", "")))
+            )
         return cls(out, edge_tol_m=edge_tol_m)
 
     @classmethod

@@ -32,9 +32,21 @@ from .protocol import (
     trial_table,
 )
 
-__all__ = ["CLASSIFIERS", "DISSERTATION", "StudyResult", "anticipation_summary", "anticipation_table",
-           "condition_summary", "dissertation_comparison", "localisation_rmse_m", "posthoc_table", "run_study", "statistics",
-           "statistics_table", "subject_means"]
+__all__ = [
+    "CLASSIFIERS",
+    "DISSERTATION",
+    "StudyResult",
+    "anticipation_summary",
+    "anticipation_table",
+    "condition_summary",
+    "dissertation_comparison",
+    "localisation_rmse_m",
+    "posthoc_table",
+    "run_study",
+    "statistics",
+    "statistics_table",
+    "subject_means",
+]
 
 #: The two region classifiers, in report order.
 CLASSIFIERS: tuple[str, ...] = ("instantaneous", "cnn")
@@ -44,10 +56,16 @@ MEASURES: tuple[str, ...] = ("rca_percent", "temporal_error_s")
 def subject_means(trials: pd.DataFrame) -> pd.DataFrame:
     """Per classifier, subject, map and speed: mean RMSE, RCA and temporal error; max error; summed counts."""
     g = trials.groupby(["classifier", "subject", "map", "speed"], sort=False)
-    out = g.agg(rmse_m=("rmse_m", "mean"), rca_percent=("rca_percent", "mean"),
-                temporal_error_s=("temporal_error_s", "mean"), max_temporal_error_s=("max_temporal_error_s", "max"),
-                n_true_transitions=("n_true_transitions", "sum"), n_missed=("n_missed", "sum"),
-                n_spurious=("n_spurious", "sum"), n_trials=("key", "nunique"))
+    out = g.agg(
+        rmse_m=("rmse_m", "mean"),
+        rca_percent=("rca_percent", "mean"),
+        temporal_error_s=("temporal_error_s", "mean"),
+        max_temporal_error_s=("max_temporal_error_s", "max"),
+        n_true_transitions=("n_true_transitions", "sum"),
+        n_missed=("n_missed", "sum"),
+        n_spurious=("n_spurious", "sum"),
+        n_trials=("key", "nunique"),
+    )
     return out.reset_index()
 
 
@@ -104,7 +122,8 @@ def statistics(trials: pd.DataFrame, *, min_subjects: int = 3) -> dict[str, Any]
         return {"n_subjects": n, "skipped": reason}
     out: dict[str, Any] = {"n_subjects": n, "anova": {}, "posthoc": {}, "classifier_comparison": {}}
     dvs = [("rmse_m", CLASSIFIERS[0], "localization_rmse_m")] + [
-        (m, c, f"{m}/{c}") for m in MEASURES for c in CLASSIFIERS]
+        (m, c, f"{m}/{c}") for m in MEASURES for c in CLASSIFIERS
+    ]
     for dv, clf, name in dvs:
         d = sm[sm["classifier"] == clf].dropna(subset=[dv])
         out["anova"][name] = _safe(stats.rm_anova_twoway, d, dv, ["map", "speed"], "subject")
@@ -119,14 +138,21 @@ def statistics(trials: pd.DataFrame, *, min_subjects: int = 3) -> dict[str, Any]
         comp: dict[str, dict] = {}
         for (mp, sp), g in wide.groupby(level=[0, 1]):
             g = g.dropna()
-            comp.setdefault(str(mp), {})[str(sp)] = _safe(stats.paired_ttest, g["cnn"].to_numpy(),
-                                                          g["instantaneous"].to_numpy())
+            comp.setdefault(str(mp), {})[str(sp)] = _safe(
+                stats.paired_ttest, g["cnn"].to_numpy(), g["instantaneous"].to_numpy()
+            )
         out["classifier_comparison"][dv] = comp
     return out
 
 
-def anticipation_table(trials: Sequence[PreparedTrial], predictions: Mapping[str, np.ndarray], horizon_s: float, *,
-                       max_lag_s: float, alias: Mapping[str, str] | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def anticipation_table(
+    trials: Sequence[PreparedTrial],
+    predictions: Mapping[str, np.ndarray],
+    horizon_s: float,
+    *,
+    max_lag_s: float,
+    alias: Mapping[str, str] | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per-trial measures of an anticipatory classifier (trained to predict the region ``horizon_s`` ahead).
 
     Returns ``(trials, transitions)``. Per trial: ``rca_future_percent`` (vs its own target, the region
@@ -142,13 +168,22 @@ def anticipation_table(trials: Sequence[PreparedTrial], predictions: Mapping[str
         rca_future = float(100.0 * np.mean(np.asarray(labels) == future))
         lead = m.matched["lead_s"]
         ident = {"subject": p.rec.subject, "map": p.rec.map, "speed": p.rec.speed, "key": p.key}
-        rows.append({**ident, "horizon_s": horizon_s, "rca_future_percent": rca_future,
-                     "rca_percent": res["rca_percent"], "n_true_transitions": res["n_true_transitions"],
-                     "n_matched": res["n_matched"], "n_missed": res["n_missed"], "n_spurious": res["n_spurious"],
-                     "false_per_min": res["n_spurious"] / (res["duration_s"] / 60.0),
-                     "mean_lead_s": float(lead.mean()) if len(lead) else np.nan,
-                     "min_lead_s": float(lead.min()) if len(lead) else np.nan,
-                     "n_early": int((lead > 0).sum())})
+        rows.append(
+            {
+                **ident,
+                "horizon_s": horizon_s,
+                "rca_future_percent": rca_future,
+                "rca_percent": res["rca_percent"],
+                "n_true_transitions": res["n_true_transitions"],
+                "n_matched": res["n_matched"],
+                "n_missed": res["n_missed"],
+                "n_spurious": res["n_spurious"],
+                "false_per_min": res["n_spurious"] / (res["duration_s"] / 60.0),
+                "mean_lead_s": float(lead.mean()) if len(lead) else np.nan,
+                "min_lead_s": float(lead.min()) if len(lead) else np.nan,
+                "n_early": int((lead > 0).sum()),
+            }
+        )
         trans.append(m.matched.assign(horizon_s=horizon_s, **ident))
     trans = [t for t in trans if len(t)]
     return pd.DataFrame(rows), pd.concat(trans, ignore_index=True) if trans else pd.DataFrame()
@@ -195,43 +230,89 @@ def _classifier_factory(P, seed_offset: int):
     cnn = P.cnn
 
     def make(i: int) -> TimeHistoryClassifier:
-        return TimeHistoryClassifier(CLASSES, window=P.window, channels=tuple(cnn.channels), kernel_size=cnn.kernel_size,
-                                     hidden_size=cnn.hidden_size, dropout=cnn.dropout, epochs=cnn.epochs,
-                                     batch_size=cnn.batch_size, learning_rate=cnn.learning_rate,
-                                     weight_decay=cnn.weight_decay, seed=P.seed + seed_offset + i,
-                                     device=cnn.device, n_threads=P.n_threads)
+        return TimeHistoryClassifier(
+            CLASSES,
+            window=P.window,
+            channels=tuple(cnn.channels),
+            kernel_size=cnn.kernel_size,
+            hidden_size=cnn.hidden_size,
+            dropout=cnn.dropout,
+            epochs=cnn.epochs,
+            batch_size=cnn.batch_size,
+            learning_rate=cnn.learning_rate,
+            weight_decay=cnn.weight_decay,
+            seed=P.seed + seed_offset + i,
+            device=cnn.device,
+            n_threads=P.n_threads,
+        )
+
     return make
 
 
 def run_study(P, course_dir) -> StudyResult:
     """Run the chapter with the validated ``localization`` parameters ``P`` on the course folder ``course_dir``."""
-    recs = load_course(course_dir, source=P.source, estimate_topic=P.estimate_topic, truth_topic=P.truth_topic,
-                       max_gap_s=P.max_gap_s, subjects=P.subjects, progress=P.progress)
+    recs = load_course(
+        course_dir,
+        source=P.source,
+        estimate_topic=P.estimate_topic,
+        truth_topic=P.truth_topic,
+        max_gap_s=P.max_gap_s,
+        subjects=P.subjects,
+        progress=P.progress,
+    )
     unknown_maps = sorted({r.map for r in recs} - set(MAPS.values()))
     if unknown_maps:
         raise ValueError(f"maps {unknown_maps} are not among {tuple(MAPS.values())}")
-    prepared = [prepare_trial(r, window=P.window, truth_use_z=P.truth_use_z, device_height_m=P.device_height_m,
-                              z_tol_m=P.z_tol_m) for r in recs]
+    prepared = [
+        prepare_trial(
+            r, window=P.window, truth_use_z=P.truth_use_z, device_height_m=P.device_height_m, z_tol_m=P.z_tol_m
+        )
+        for r in recs
+    ]
     folds = make_folds(prepared, scheme=P.split, n_folds=P.n_folds, seed=P.seed)
     alias = dict(P.transition_alias)
-    preds = {"instantaneous": instantaneous_predictions(prepared),
-             "cnn": run_cnn(prepared, folds, _classifier_factory(P, 0), train_stride=P.train_stride,
-                            progress=P.progress, desc="CNN folds")}
+    preds = {
+        "instantaneous": instantaneous_predictions(prepared),
+        "cnn": run_cnn(
+            prepared,
+            folds,
+            _classifier_factory(P, 0),
+            train_stride=P.train_stride,
+            progress=P.progress,
+            desc="CNN folds",
+        ),
+    }
     trials, transitions = trial_table(prepared, preds, max_lag_s=P.match_max_lag_s, alias=alias)
     ant_rows, ant_trans = [], []
     for k, h in enumerate(P.anticipation_horizons_s):
-        ap = run_cnn(prepared, folds, _classifier_factory(P, 1000 * (k + 1)), horizon_s=h, train_stride=P.train_stride,
-                     progress=P.progress,
-                     desc=f"anticipatory CNN folds ({h:g} s)")
+        ap = run_cnn(
+            prepared,
+            folds,
+            _classifier_factory(P, 1000 * (k + 1)),
+            horizon_s=h,
+            train_stride=P.train_stride,
+            progress=P.progress,
+            desc=f"anticipatory CNN folds ({h:g} s)",
+        )
         preds[f"anticipatory_{h:g}s"] = ap
         t, tr = anticipation_table(prepared, ap, h, max_lag_s=P.match_max_lag_s, alias=alias)
         ant_rows.append(t)
         ant_trans.append(tr)
     ant = pd.concat(ant_rows, ignore_index=True) if ant_rows else pd.DataFrame()
     ant_tr = pd.concat(ant_trans, ignore_index=True) if ant_trans else pd.DataFrame()
-    return StudyResult(trials, transitions, subject_means(trials), condition_summary(trials),
-                       statistics(trials, min_subjects=P.min_subjects_for_tests), ant, ant_tr,
-                       anticipation_summary(ant, ant_tr) if len(ant) else {}, prepared, preds, len(folds))
+    return StudyResult(
+        trials,
+        transitions,
+        subject_means(trials),
+        condition_summary(trials),
+        statistics(trials, min_subjects=P.min_subjects_for_tests),
+        ant,
+        ant_tr,
+        anticipation_summary(ant, ant_tr) if len(ant) else {},
+        prepared,
+        preds,
+        len(folds),
+    )
 
 
 SPEED_ORDER = SPEEDS
@@ -240,9 +321,9 @@ MAP_ORDER = tuple(MAPS.values())
 
 #: Values the dissertation reports for Chapter 3 (section 3.5 and the caption of Fig 3.4).
 DISSERTATION = {
-    "cnn_rca_percent": 96.0,          # "near perfect (96%) region classification accuracy"
-    "cnn_max_delay_s": 0.110,         # "all the transitions detected ... within 110 milliseconds" (fast speed)
-    "rmse_map8_fast_m": 0.11,         # Fig 3.4: "the average for this speed and mapping condition was 0.11m"
+    "cnn_rca_percent": 96.0,  # "near perfect (96%) region classification accuracy"
+    "cnn_max_delay_s": 0.110,  # "all the transitions detected ... within 110 milliseconds" (fast speed)
+    "rmse_map8_fast_m": 0.11,  # Fig 3.4: "the average for this speed and mapping condition was 0.11m"
 }
 
 
@@ -257,14 +338,26 @@ def dissertation_comparison(summary: Mapping[str, Any]) -> pd.DataFrame:
     best = max(by_map, key=by_map.get) if by_map else None
     nan = float("nan")
     rows = [
-        {"quantity": f"CNN region classification accuracy (%), best map ({best}), mean of speeds",
-         "dissertation": DISSERTATION["cnn_rca_percent"], "this study": by_map.get(best, nan) if best else nan},
-        {"quantity": "CNN region classification accuracy (%), lowest condition", "dissertation": nan,
-         "this study": min(all_rca) if all_rca else nan},
-        {"quantity": "CNN largest temporal error of a detected transition, fast speed (ms)",
-         "dissertation": 1000 * DISSERTATION["cnn_max_delay_s"], "this study": 1000 * max(fast_max) if fast_max else nan},
-        {"quantity": "localisation error, MAP8, fast (m)", "dissertation": DISSERTATION["rmse_map8_fast_m"],
-         "this study": nan if rmse is None else rmse},
+        {
+            "quantity": f"CNN region classification accuracy (%), best map ({best}), mean of speeds",
+            "dissertation": DISSERTATION["cnn_rca_percent"],
+            "this study": by_map.get(best, nan) if best else nan,
+        },
+        {
+            "quantity": "CNN region classification accuracy (%), lowest condition",
+            "dissertation": nan,
+            "this study": min(all_rca) if all_rca else nan,
+        },
+        {
+            "quantity": "CNN largest temporal error of a detected transition, fast speed (ms)",
+            "dissertation": 1000 * DISSERTATION["cnn_max_delay_s"],
+            "this study": 1000 * max(fast_max) if fast_max else nan,
+        },
+        {
+            "quantity": "localisation error, MAP8, fast (m)",
+            "dissertation": DISSERTATION["rmse_map8_fast_m"],
+            "this study": nan if rmse is None else rmse,
+        },
     ]
     return pd.DataFrame(rows)
 
@@ -276,18 +369,35 @@ def statistics_table(stat: Mapping[str, Any]) -> pd.DataFrame:
         for effect in ("map", "speed", "map * speed"):
             r = res.get(effect)
             if r:
-                rows.append({"measure": dv, "test": f"RM ANOVA: {effect}", "statistic": r["F"],
-                             "dof": f"{r['dof_between']}, {r['dof_within']}", "p": r["p"], "effect size": r["eta2"],
-                             "effect": "partial eta2"})
+                rows.append(
+                    {
+                        "measure": dv,
+                        "test": f"RM ANOVA: {effect}",
+                        "statistic": r["F"],
+                        "dof": f"{r['dof_between']}, {r['dof_within']}",
+                        "p": r["p"],
+                        "effect size": r["eta2"],
+                        "effect": "partial eta2",
+                    }
+                )
             elif "skipped" in res:
                 rows.append({"measure": dv, "test": f"RM ANOVA: {effect}", "note": res["skipped"]})
     for dv, by_map in stat.get("classifier_comparison", {}).items():
         for mp, by_speed in by_map.items():
             for sp, r in by_speed.items():
                 if "t" in r:
-                    rows.append({"measure": dv, "test": f"CNN - instantaneous, {mp}, {sp}", "statistic": r["t"],
-                                 "dof": str(r["dof"]), "p": r["p"], "effect size": r["d_z"], "effect": "d_z",
-                                 "mean diff": r["mean_diff"]})
+                    rows.append(
+                        {
+                            "measure": dv,
+                            "test": f"CNN - instantaneous, {mp}, {sp}",
+                            "statistic": r["t"],
+                            "dof": str(r["dof"]),
+                            "p": r["p"],
+                            "effect size": r["d_z"],
+                            "effect": "d_z",
+                            "mean diff": r["mean_diff"],
+                        }
+                    )
                 else:
                     rows.append({"measure": dv, "test": f"CNN - instantaneous, {mp}, {sp}", "note": r.get("skipped")})
     return pd.DataFrame(rows)

@@ -76,12 +76,15 @@ def detect_transitions(times, labels, *, alias: Mapping[str, str] | None = None)
     if t.size > 1 and not np.all(np.diff(t) > 0):
         raise ValueError("times must be strictly increasing")
     idx = np.flatnonzero(lab[1:] != lab[:-1]) + 1
-    return pd.DataFrame({
-        "time_s": t[idx],
-        "from_region": lab[idx - 1],
-        "to_region": lab[idx],
-        "type": [transition_type(a, b, alias) for a, b in zip(lab[idx - 1], lab[idx], strict=True)],
-    }, columns=list(TRANSITION_COLUMNS))
+    return pd.DataFrame(
+        {
+            "time_s": t[idx],
+            "from_region": lab[idx - 1],
+            "to_region": lab[idx],
+            "type": [transition_type(a, b, alias) for a, b in zip(lab[idx - 1], lab[idx], strict=True)],
+        },
+        columns=list(TRANSITION_COLUMNS),
+    )
 
 
 @dataclass
@@ -124,8 +127,9 @@ class TransitionMatch:
 _MATCH_COLUMNS = ["type", "from_region", "to_region", "true_time_s", "est_time_s", "error_s", "lead_s"]
 
 
-def match_transitions(true: pd.DataFrame, estimated: pd.DataFrame, *, max_lag_s: float,
-                      lead_s: float = 0.0) -> TransitionMatch:
+def match_transitions(
+    true: pd.DataFrame, estimated: pd.DataFrame, *, max_lag_s: float, lead_s: float = 0.0
+) -> TransitionMatch:
     """Match estimated to true transitions one to one (same from/to regions, within ``max_lag_s``).
 
     Parameters
@@ -159,8 +163,20 @@ def match_transitions(true: pd.DataFrame, estimated: pd.DataFrame, *, max_lag_s:
             if allowed[i, j]:
                 used_true.add(tg.index[i])
                 used_est.add(eg.index[j])
-                rows.append({"type": tg["type"].iloc[i], "from_region": a, "to_region": b, "true_time_s": tt[i],
-                             "est_time_s": te[j], "error_s": abs(te[j] - tt[i]), "lead_s": tt[i] - te[j]})
+                rows.append(
+                    {
+                        "type": tg["type"].iloc[i],
+                        "from_region": a,
+                        "to_region": b,
+                        "true_time_s": tt[i],
+                        "est_time_s": te[j],
+                        "error_s": abs(te[j] - tt[i]),
+                        "lead_s": tt[i] - te[j],
+                    }
+                )
     matched = pd.DataFrame(rows, columns=_MATCH_COLUMNS).sort_values("true_time_s", kind="stable")
-    return TransitionMatch(matched.reset_index(drop=True), true.drop(index=list(used_true)).reset_index(drop=True),
-                           estimated.drop(index=list(used_est)).reset_index(drop=True))
+    return TransitionMatch(
+        matched.reset_index(drop=True),
+        true.drop(index=list(used_true)).reset_index(drop=True),
+        estimated.drop(index=list(used_est)).reset_index(drop=True),
+    )

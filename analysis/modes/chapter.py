@@ -81,10 +81,16 @@ class ModesResult:
 
 def make_segmenter(P) -> CycleSegmenter:
     """The segmenter the parameters describe (the right knee cut at left-knee peaks)."""
-    return CycleSegmenter(reference=tuple(P.cycle_reference), channels=[tuple(P.channel)],
-                          min_peak_distance_s=P.min_peak_distance_s, min_prominence_deg=P.min_prominence_deg,
-                          min_cycle_s=P.min_cycle_s, max_cycle_s=P.max_cycle_s,
-                          max_relative_deviation=P.max_relative_deviation, n_points=P.n_points)
+    return CycleSegmenter(
+        reference=tuple(P.cycle_reference),
+        channels=[tuple(P.channel)],
+        min_peak_distance_s=P.min_peak_distance_s,
+        min_prominence_deg=P.min_prominence_deg,
+        min_cycle_s=P.min_cycle_s,
+        max_cycle_s=P.max_cycle_s,
+        max_relative_deviation=P.max_relative_deviation,
+        n_points=P.n_points,
+    )
 
 
 def _truth_reader(index: pd.DataFrame):
@@ -119,11 +125,17 @@ def _segmentation_summary(cs: CycleSet, truth_of, reference_side: str) -> dict:
     peaks = sum(m["n_peaks"] for m in per.values())
     hit = sum(m["stride_hit_rate"] * m["n_strides"] for m in per.values() if m["n_strides"])
     matched = sum(m["peak_precision"] * m["n_peaks"] for m in per.values() if m["n_peaks"])
-    return {"n_strides": strides, "n_peaks": peaks, "stride_hit_rate": hit / strides if strides else float("nan"),
-            "peak_precision": matched / peaks if peaks else float("nan"),
-            "peak_phase_pct_median": float(np.median([m["peak_phase_pct_median"] for m in per.values()])),
-            "peak_phase_pct_iqr": float(np.median([m["peak_phase_pct_iqr"] for m in per.values()])),
-            "n_cycles_kept": len(cs), "n_cycles_rejected": int(sum(cs.n_rejected.values())), "per_trial": per}
+    return {
+        "n_strides": strides,
+        "n_peaks": peaks,
+        "stride_hit_rate": hit / strides if strides else float("nan"),
+        "peak_precision": matched / peaks if peaks else float("nan"),
+        "peak_phase_pct_median": float(np.median([m["peak_phase_pct_median"] for m in per.values()])),
+        "peak_phase_pct_iqr": float(np.median([m["peak_phase_pct_iqr"] for m in per.values()])),
+        "n_cycles_kept": len(cs),
+        "n_cycles_rejected": int(sum(cs.n_rejected.values())),
+        "per_trial": per,
+    }
 
 
 def run_modes(P, *, interim_root: Path | None = None, progress: bool | None = None) -> ModesResult:
@@ -143,8 +155,9 @@ def run_modes(P, *, interim_root: Path | None = None, progress: bool | None = No
     segmentation = _segmentation_summary(cs, truth_of, side)
     timings["segmentation"] = time.perf_counter() - t0
 
-    roles = subject_roles(index["subject"].astype(str), test_subject=P.test_subject,
-                          new_building_subject=P.new_building_subject)
+    roles = subject_roles(
+        index["subject"].astype(str), test_subject=P.test_subject, new_building_subject=P.new_building_subject
+    )
     subjects = cs.table[L.SUBJECT].astype(str).to_numpy()
     train = np.array([roles[s] == L.SPLIT_TRAIN for s in subjects])
     X = cs.cycles
@@ -187,8 +200,26 @@ def run_modes(P, *, interim_root: Path | None = None, progress: bool | None = No
             anova[k], tukey[k] = kinematic_anova(feats, groups, alpha=P.alpha)
     timings["evaluation"] = time.perf_counter() - t1 - timings["clustering"]
 
-    res = ModesResult(P, data_source, cs, roles, train, scan, chosen_k, names, clusters, ext, external, confusion,
-                      knn, knn_conf, anova, tukey, segmentation, timings)
+    res = ModesResult(
+        P,
+        data_source,
+        cs,
+        roles,
+        train,
+        scan,
+        chosen_k,
+        names,
+        clusters,
+        ext,
+        external,
+        confusion,
+        knn,
+        knn_conf,
+        anova,
+        tukey,
+        segmentation,
+        timings,
+    )
     if P.dtw:
         t2 = time.perf_counter()
         res.dtw = compare_dtw(Xtr, manual_tr, P, chosen_k)
@@ -221,28 +252,35 @@ def compare_dtw(X: np.ndarray, manual: np.ndarray, P, k: int) -> dict:
         t = time.perf_counter()
         D = distance_matrix(Xs, metric, dtw_window=P.dtw_window)
         t_dist = time.perf_counter() - t
-        scan = ClusterScan(k_values=ks, metric=metric, dtw_window=P.dtw_window, seed=P.seed,
-                           kmedoids_max_iter=P.kmedoids_max_iter).fit(Xs, distances=D)
+        scan = ClusterScan(
+            k_values=ks, metric=metric, dtw_window=P.dtw_window, seed=P.seed, kmedoids_max_iter=P.kmedoids_max_iter
+        ).fit(Xs, distances=D)
         scans[metric] = scan
         acc = {}
         for alg in scan.labels_:
             lab = scan.labels_[alg][k]
             names = match_clusters(lab, ms)
             acc[alg] = accuracy_report(ms, [names[int(c)] for c in lab])["overall"]
-        out[metric] = {"distance_s": t_dist, "total_s": time.perf_counter() - t,
-                       "r_ratio": scan.r_ratio_, "silhouette": scan.silhouette_,
-                       "best_k_r_ratio": {a: scan.best_k("r_ratio", a) for a in scan.labels_},
-                       "best_k_silhouette": {a: scan.best_k("silhouette", a) for a in scan.labels_},
-                       "accuracy_at_k": acc}
+        out[metric] = {
+            "distance_s": t_dist,
+            "total_s": time.perf_counter() - t,
+            "r_ratio": scan.r_ratio_,
+            "silhouette": scan.silhouette_,
+            "best_k_r_ratio": {a: scan.best_k("r_ratio", a) for a in scan.labels_},
+            "best_k_silhouette": {a: scan.best_k("silhouette", a) for a in scan.labels_},
+            "accuracy_at_k": acc,
+        }
     out["ari_dtw_vs_euclidean_at_k"] = {
         alg: float(adjusted_rand_score(scans["euclidean"].labels_[alg][k], scans["dtw"].labels_[alg][k]))
-        for alg in scans["dtw"].labels_}
+        for alg in scans["dtw"].labels_
+    }
     out["k"] = int(k)
     return out
 
 
-def write_outputs(res: ModesResult, *, labels_path: Path | None = None, patterns_path: Path | None = None
-                  ) -> tuple[Path, Path]:
+def write_outputs(
+    res: ModesResult, *, labels_path: Path | None = None, patterns_path: Path | None = None
+) -> tuple[Path, Path]:
     """Write the cycle labels and reference patterns (atomically); returns their paths."""
     a = L.write_cycle_labels(res.label_table(), labels_path or paths.GAIT_CYCLE_LABELS_FILE)
     b = L.write_mode_patterns(res.patterns(), patterns_path or L.GAIT_CYCLE_MODES_FILE)
@@ -271,9 +309,11 @@ def chapter_metrics(res: ModesResult) -> dict:
         "cluster_sizes": {str(k): np.bincount(scan.labels_["hac"][k]).tolist() for k in scan.labels_["hac"]},
         "cluster_names": {str(k): {str(c): n for c, n in v.items()} for k, v in res.names.items()},
         "external_accuracy": res.external,
-        "confusion_matrix": {"rows_actual": res.confusion.index.tolist(),
-                             "columns_predicted": res.confusion.columns.tolist(),
-                             "counts": res.confusion.to_numpy().tolist()},
+        "confusion_matrix": {
+            "rows_actual": res.confusion.index.tolist(),
+            "columns_predicted": res.confusion.columns.tolist(),
+            "counts": res.confusion.to_numpy().tolist(),
+        },
         "knn_test_accuracy": res.knn.get(L.SPLIT_TEST),
         "knn_new_building_accuracy": res.knn.get(L.SPLIT_NEW_BUILDING),
         "anova": {str(k): v for k, v in res.anova.items()},

@@ -175,9 +175,15 @@ class ClusterScan:
         ``K -> indices`` of the k-medoids, when k-medoids ran.
     """
 
-    def __init__(self, k_values: Sequence[int] = tuple(range(2, 11)), algorithms: Sequence[str] = ALGORITHMS,
-                 metric: str = "euclidean", dtw_window: int | None = None, kmedoids_max_iter: int = 100,
-                 seed: int = 0):
+    def __init__(
+        self,
+        k_values: Sequence[int] = tuple(range(2, 11)),
+        algorithms: Sequence[str] = ALGORITHMS,
+        metric: str = "euclidean",
+        dtw_window: int | None = None,
+        kmedoids_max_iter: int = 100,
+        seed: int = 0,
+    ):
         self.k_values = k_values
         self.algorithms = algorithms
         self.metric = metric
@@ -221,8 +227,9 @@ class ClusterScan:
 
                 D32 = D.astype(np.float32)  # FasterPAM is about 1.5x faster on float32 distances
                 for k in ks:
-                    res = kmedoids.fasterpam(D32, k, max_iter=self.kmedoids_max_iter, init="random",
-                                             random_state=self.seed, n_cpu=1)
+                    res = kmedoids.fasterpam(
+                        D32, k, max_iter=self.kmedoids_max_iter, init="random", random_state=self.seed, n_cpu=1
+                    )
                     lab = np.asarray(res.labels, dtype=int)
                     by_size = np.argsort(-np.bincount(lab, minlength=k), kind="stable")
                     remap = np.empty(k, dtype=int)

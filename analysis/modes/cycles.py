@@ -60,12 +60,12 @@ class CycleSet:
     def select(self, mask: np.ndarray) -> CycleSet:
         """The cycles where ``mask`` is true (table index reset)."""
         mask = np.asarray(mask, dtype=bool)
-        return CycleSet(self.table[mask].reset_index(drop=True), self.cycles[mask], self.n_rejected,
-                        self.peak_times_s)
+        return CycleSet(self.table[mask].reset_index(drop=True), self.cycles[mask], self.n_rejected, self.peak_times_s)
 
 
-def extract_cycles(dataset: Dataset, segmenter: CycleSegmenter, channel: tuple[str, str], *,
-                   progress: bool = False) -> CycleSet:
+def extract_cycles(
+    dataset: Dataset, segmenter: CycleSegmenter, channel: tuple[str, str], *, progress: bool = False
+) -> CycleSet:
     """Cut every trial of ``dataset`` into cycles of ``channel`` (one column of the kinematics).
 
     Examples
@@ -110,8 +110,9 @@ def extract_cycles(dataset: Dataset, segmenter: CycleSegmenter, channel: tuple[s
     return CycleSet(table, arr, rejected, peaks)
 
 
-def majority_labels(times_s: np.ndarray, values: np.ndarray, starts_s: Sequence[float], ends_s: Sequence[float]
-                    ) -> np.ndarray:
+def majority_labels(
+    times_s: np.ndarray, values: np.ndarray, starts_s: Sequence[float], ends_s: Sequence[float]
+) -> np.ndarray:
     """The most frequent per-frame value over each ``[start, end)`` interval (ties: first in sorted order).
 
     Examples
@@ -133,8 +134,9 @@ def majority_labels(times_s: np.ndarray, values: np.ndarray, starts_s: Sequence[
     return np.array(out, dtype=object)
 
 
-def attach_manual_labels(cs: CycleSet, truth_of: Callable[[str, str], pd.DataFrame],
-                         label_map: Mapping[str, str]) -> CycleSet:
+def attach_manual_labels(
+    cs: CycleSet, truth_of: Callable[[str, str], pd.DataFrame], label_map: Mapping[str, str]
+) -> CycleSet:
     """Add ``terrain`` (majority ground-truth terrain) and ``manual_label`` (its class) to the cycle table.
 
     ``truth_of(subject, trial)`` returns the trial's ground truth (index
@@ -148,8 +150,9 @@ def attach_manual_labels(cs: CycleSet, truth_of: Callable[[str, str], pd.DataFra
     terrain = np.empty(len(table), dtype=object)
     for (subject, trial), sub in table.groupby([L.SUBJECT, L.TRIAL], sort=False):
         truth = truth_of(subject, trial)
-        terrain[sub.index.to_numpy()] = majority_labels(truth.index.to_numpy(dtype=float),
-                                                        truth["terrain"].to_numpy(), sub[L.START_S], sub[L.END_S])
+        terrain[sub.index.to_numpy()] = majority_labels(
+            truth.index.to_numpy(dtype=float), truth["terrain"].to_numpy(), sub[L.START_S], sub[L.END_S]
+        )
     unknown = sorted(set(terrain) - set(label_map))
     if unknown:
         raise ValueError(f"terrain(s) {unknown} missing from label_map {dict(label_map)}")
@@ -158,8 +161,9 @@ def attach_manual_labels(cs: CycleSet, truth_of: Callable[[str, str], pd.DataFra
     return CycleSet(table, cs.cycles, cs.n_rejected, cs.peak_times_s)
 
 
-def subject_roles(subjects: Sequence[str], *, test_subject: str = AUTO, new_building_subject: str = AUTO
-                  ) -> dict[str, str]:
+def subject_roles(
+    subjects: Sequence[str], *, test_subject: str = AUTO, new_building_subject: str = AUTO
+) -> dict[str, str]:
     """Role of each terrain-cohort subject: ``train``, ``test`` or ``new_building``.
 
     ``auto``: in sorted order the last subject is the one filmed in the held-out
@@ -217,16 +221,25 @@ def segmentation_match(peak_times_s: np.ndarray, heel_strike_times_s: np.ndarray
     hs = np.sort(np.asarray(heel_strike_times_s, dtype=float))
     n_strides = max(hs.size - 1, 0)
     if n_strides == 0:
-        return {"n_strides": 0, "n_peaks": int(peaks.size), "stride_hit_rate": float("nan"),
-                "peak_precision": float("nan"), "peak_phase_pct_median": float("nan"),
-                "peak_phase_pct_iqr": float("nan")}
+        return {
+            "n_strides": 0,
+            "n_peaks": int(peaks.size),
+            "stride_hit_rate": float("nan"),
+            "peak_precision": float("nan"),
+            "peak_phase_pct_median": float("nan"),
+            "peak_phase_pct_iqr": float("nan"),
+        }
     stride = np.searchsorted(hs, peaks, side="right") - 1  # stride index of each peak; -1 / n_strides: outside
     inside = (stride >= 0) & (stride < n_strides)
     counts = np.bincount(stride[inside], minlength=n_strides)
     matched = inside & (counts[np.clip(stride, 0, n_strides - 1)] == 1)
     phase = (peaks[inside] - hs[stride[inside]]) / (hs[stride[inside] + 1] - hs[stride[inside]]) * 100.0
     q25, q50, q75 = np.percentile(phase, [25, 50, 75]) if phase.size else (np.nan,) * 3
-    return {"n_strides": int(n_strides), "n_peaks": int(peaks.size),
-            "stride_hit_rate": float(np.mean(counts == 1)),
-            "peak_precision": float(matched.sum() / peaks.size) if peaks.size else float("nan"),
-            "peak_phase_pct_median": float(q50), "peak_phase_pct_iqr": float(q75 - q25)}
+    return {
+        "n_strides": int(n_strides),
+        "n_peaks": int(peaks.size),
+        "stride_hit_rate": float(np.mean(counts == 1)),
+        "peak_precision": float(matched.sum() / peaks.size) if peaks.size else float("nan"),
+        "peak_phase_pct_median": float(q50),
+        "peak_phase_pct_iqr": float(q75 - q25),
+    }

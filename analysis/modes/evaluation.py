@@ -21,8 +21,9 @@ from . import labels as L
 FEATURES: tuple[str, ...] = ("peak_flexion_deg", "peak_timing_pct", "rom_deg", "stance_flexion_deg")
 
 
-def match_clusters(clusters: Sequence[int], manual: Sequence[str], classes: Sequence[str] = L.MODE_NAMES
-                   ) -> dict[int, str]:
+def match_clusters(
+    clusters: Sequence[int], manual: Sequence[str], classes: Sequence[str] = L.MODE_NAMES
+) -> dict[int, str]:
     """Name each cluster by the best one-to-one assignment of clusters to manual classes.
 
     The assignment maximises the number of cycles whose cluster's name equals
@@ -49,8 +50,9 @@ def match_clusters(clusters: Sequence[int], manual: Sequence[str], classes: Sequ
     return names
 
 
-def confusion_matrix(actual: Sequence[str], predicted: Sequence[str], classes: Sequence[str] = L.MODE_NAMES
-                     ) -> pd.DataFrame:
+def confusion_matrix(
+    actual: Sequence[str], predicted: Sequence[str], classes: Sequence[str] = L.MODE_NAMES
+) -> pd.DataFrame:
     """Counts with rows = actual class, columns = predicted mode (the classes, then any extra modes).
 
     Examples
@@ -69,8 +71,7 @@ def confusion_matrix(actual: Sequence[str], predicted: Sequence[str], classes: S
     return m
 
 
-def accuracy_report(actual: Sequence[str], predicted: Sequence[str], classes: Sequence[str] = L.MODE_NAMES
-                    ) -> dict:
+def accuracy_report(actual: Sequence[str], predicted: Sequence[str], classes: Sequence[str] = L.MODE_NAMES) -> dict:
     """Overall accuracy and per-class accuracy (recall of each actual class; NaN for an absent class).
 
     Examples
@@ -84,8 +85,12 @@ def accuracy_report(actual: Sequence[str], predicted: Sequence[str], classes: Se
     if actual.size == 0:
         raise ValueError("no cycles to score")
     per = {c: float(np.mean(predicted[actual == c] == c)) if np.any(actual == c) else float("nan") for c in classes}
-    return {"overall": float(np.mean(actual == predicted)), "per_class": per,
-            "n": int(actual.size), "n_per_class": {c: int(np.sum(actual == c)) for c in classes}}
+    return {
+        "overall": float(np.mean(actual == predicted)),
+        "per_class": per,
+        "n": int(actual.size),
+        "n_per_class": {c: int(np.sum(actual == c)) for c in classes},
+    }
 
 
 def external_sample(n_cycles: int, n_sample: int, seed: int) -> np.ndarray:
@@ -109,8 +114,9 @@ def fit_knn(X_train: np.ndarray, y_train: Sequence[int], *, n_neighbors: int = 5
     return KNeighborsClassifier(n_neighbors=n).fit(np.asarray(X_train, dtype=float), np.asarray(y_train))
 
 
-def split_knn(X: np.ndarray, clusters: np.ndarray, subjects: Sequence[str], roles: Mapping[str, str], *,
-              n_neighbors: int = 5) -> tuple[np.ndarray, object]:
+def split_knn(
+    X: np.ndarray, clusters: np.ndarray, subjects: Sequence[str], roles: Mapping[str, str], *, n_neighbors: int = 5
+) -> tuple[np.ndarray, object]:
     """Predict the cluster of every cycle of a non-training subject with a KNN fitted on the training subjects.
 
     ``clusters`` is only read for training cycles (it may hold -1 elsewhere).
@@ -158,12 +164,14 @@ def cycle_features(cycles: np.ndarray, *, stance_window_pct: tuple[float, float]
     win = (pct >= lo) & (pct <= hi)
     if not win.any():
         raise ValueError(f"stance window {stance_window_pct} holds no sample of the cycle")
-    return pd.DataFrame({
-        "peak_flexion_deg": cycles.max(axis=1),
-        "peak_timing_pct": pct[np.argmax(cycles, axis=1)],
-        "rom_deg": cycles.max(axis=1) - cycles.min(axis=1),
-        "stance_flexion_deg": cycles[:, win].mean(axis=1),
-    })
+    return pd.DataFrame(
+        {
+            "peak_flexion_deg": cycles.max(axis=1),
+            "peak_timing_pct": pct[np.argmax(cycles, axis=1)],
+            "rom_deg": cycles.max(axis=1) - cycles.min(axis=1),
+            "stance_flexion_deg": cycles[:, win].mean(axis=1),
+        }
+    )
 
 
 def kinematic_anova(features: pd.DataFrame, groups: Sequence, *, alpha: float = 0.05) -> tuple[dict, dict]:

@@ -59,8 +59,19 @@ SPLIT = "split"
 #: Majority ground-truth terrain class over the cycle; for evaluation only.
 MANUAL_LABEL = "manual_label"
 
-LABEL_COLUMNS: tuple[str, ...] = (SOURCE, SUBJECT, ACTIVITY, TRIAL, CYCLE, START_S, END_S, CLUSTER, MODE, SPLIT,
-                                  MANUAL_LABEL)
+LABEL_COLUMNS: tuple[str, ...] = (
+    SOURCE,
+    SUBJECT,
+    ACTIVITY,
+    TRIAL,
+    CYCLE,
+    START_S,
+    END_S,
+    CLUSTER,
+    MODE,
+    SPLIT,
+    MANUAL_LABEL,
+)
 
 FLAT = "flat"
 STAIR_ASCENT = "stair_ascent"
@@ -174,7 +185,9 @@ def validate_cycle_labels(df: pd.DataFrame, path: str | os.PathLike = "<table>")
     _check_modes(out, path)
     per_cluster = out.groupby(CLUSTER)[MODE].nunique()
     if (per_cluster > 1).any():
-        raise _fail(path, MODE, "one mode name per cluster", f"cluster(s) {per_cluster[per_cluster > 1].index.tolist()}")
+        raise _fail(
+            path, MODE, "one mode name per cluster", f"cluster(s) {per_cluster[per_cluster > 1].index.tolist()}"
+        )
     keys = [SOURCE, SUBJECT, ACTIVITY, TRIAL, CYCLE]
     if out.duplicated(keys).any():
         raise _fail(path, CYCLE, "one row per (source, subject, activity, trial, cycle)", "duplicates")
@@ -238,6 +251,5 @@ def mode_patterns(cycles: np.ndarray, modes: np.ndarray) -> pd.DataFrame:
     for mode in sorted(set(modes)):
         c = cycles[modes == mode]
         p25, p75 = np.percentile(c, [25, 75], axis=0)
-        parts.append(pd.DataFrame({MODE: mode, PERCENT: percent, MEAN_DEG: c.mean(axis=0), P25_DEG: p25,
-                                   P75_DEG: p75}))
+        parts.append(pd.DataFrame({MODE: mode, PERCENT: percent, MEAN_DEG: c.mean(axis=0), P25_DEG: p25, P75_DEG: p75}))
     return pd.concat(parts, ignore_index=True)

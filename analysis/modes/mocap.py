@@ -45,8 +45,9 @@ def cluster_public_mocap(P, *, interim_root=None, progress: bool = False) -> dic
     if "same_take_as" in idx.columns:
         idx = idx[idx["same_take_as"].isna()]
     ds = ds._with_index(idx.reset_index(drop=True))
-    seg = make_segmenter(P).clone(min_prominence_deg=P.mocap_min_prominence_deg,
-                                  max_relative_deviation=P.mocap_max_relative_deviation)
+    seg = make_segmenter(P).clone(
+        min_prominence_deg=P.mocap_min_prominence_deg, max_relative_deviation=P.mocap_max_relative_deviation
+    )
     cs = extract_cycles(ds, seg, tuple(P.channel), progress=progress)
     if len(cs) == 0:
         return None
@@ -57,12 +58,25 @@ def cluster_public_mocap(P, *, interim_root=None, progress: bool = False) -> dic
         return None
     scan = ClusterScan(k_values=[k], seed=P.seed, kmedoids_max_iter=P.kmedoids_max_iter).fit(cs.cycles)
     ari = {a: float(adjusted_rand_score(classes, scan.labels_[a][k])) for a in scan.labels_}
-    contingency = {a: pd.crosstab(pd.Series(classes, name="class"), pd.Series(scan.labels_[a][k], name="cluster"))
-                   .to_dict(orient="index") for a in scan.labels_}
-    contingency = {a: {c: {str(kk): int(v) for kk, v in row.items()} for c, row in t.items()}
-                   for a, t in contingency.items()}
-    return {"ari": ari, "k": k, "n_cycles": int(len(cs)), "n_trials": int(len(idx)),
-            "n_trials_with_cycles": int(cs.table[[L.SUBJECT, L.TRIAL]].drop_duplicates().shape[0]),
-            "cycles_per_class": {c: int(np.sum(classes == c)) for c in names},
-            "contingency": contingency, "data_source": "real public mocap",
-            "cycles": cs.cycles, "classes": classes, "labels": scan.labels_["hac"][k]}
+    contingency = {
+        a: pd.crosstab(pd.Series(classes, name="class"), pd.Series(scan.labels_[a][k], name="cluster")).to_dict(
+            orient="index"
+        )
+        for a in scan.labels_
+    }
+    contingency = {
+        a: {c: {str(kk): int(v) for kk, v in row.items()} for c, row in t.items()} for a, t in contingency.items()
+    }
+    return {
+        "ari": ari,
+        "k": k,
+        "n_cycles": int(len(cs)),
+        "n_trials": int(len(idx)),
+        "n_trials_with_cycles": int(cs.table[[L.SUBJECT, L.TRIAL]].drop_duplicates().shape[0]),
+        "cycles_per_class": {c: int(np.sum(classes == c)) for c in names},
+        "contingency": contingency,
+        "data_source": "real public mocap",
+        "cycles": cs.cycles,
+        "classes": classes,
+        "labels": scan.labels_["hac"][k],
+    }

@@ -32,8 +32,9 @@ def plot_k_criteria(r_ratio: dict, silhouette: dict, sse: dict, *, chosen_k: int
         ks_e = sorted(sse[alg])
         axes[1].plot(ks_e, [sse[alg][k] / 1e3 for k in ks_e], **kw)
         axes[2].plot(ks, [silhouette[alg][k] for k in ks], **kw)
-    for ax, title in zip(axes, ("(a) R-ratio", "(b) within-cluster SSE (x 10$^3$ deg$^2$)", "(c) silhouette score"),
-                         strict=True):
+    for ax, title in zip(
+        axes, ("(a) R-ratio", "(b) within-cluster SSE (x 10$^3$ deg$^2$)", "(c) silhouette score"), strict=True
+    ):
         ax.set_xlabel("number of clusters K")
         ax.set_title(title)
         if chosen_k is not None:
@@ -47,15 +48,30 @@ def plot_dendrogram(Z: np.ndarray, k: int, names: dict[int, str] | None = None):
     from scipy.cluster.hierarchy import dendrogram
 
     fig, ax = new_figure(aspect=0.45, width_in=4.5)
-    d = dendrogram(Z, truncate_mode="lastp", p=k, ax=ax, show_contracted=False, color_threshold=0,
-                   above_threshold_color="0.3", no_labels=True)
+    d = dendrogram(
+        Z,
+        truncate_mode="lastp",
+        p=k,
+        ax=ax,
+        show_contracted=False,
+        color_threshold=0,
+        above_threshold_color="0.3",
+        no_labels=True,
+    )
     # leaves of the truncated tree, left to right, are clusters 0..k-1 (clusters are numbered that way)
     xs = sorted({x for xx in d["icoord"] for x in xx if (x - 5) % 10 == 0})
     sizes = d["ivl"]
     for i, (x, size) in enumerate(zip(xs, sizes, strict=False)):
         name = names.get(i, "") if names else ""
-        ax.text(x, -0.02, f"{i}\n{name}\n{size.strip('()')}", ha="center", va="top", fontsize=7,
-                transform=ax.get_xaxis_transform())
+        ax.text(
+            x,
+            -0.02,
+            f"{i}\n{name}\n{size.strip('()')}",
+            ha="center",
+            va="top",
+            fontsize=7,
+            transform=ax.get_xaxis_transform(),
+        )
     ax.set_ylabel("Ward linkage distance")
     ax.set_title(f"Last {k - 1} merges (leaf: cluster, mode, n cycles)")
     return fig
@@ -121,8 +137,10 @@ def plot_mocap_clusters(cycles: np.ndarray, classes: np.ndarray, labels: np.ndar
     """Real public mocap: mean cycle per activity class (left) and per HAC cluster (right)."""
     fig, axes = new_figure(1, 2, aspect=0.34, sharey=True)
     pct = np.linspace(0, 100, cycles.shape[1])
-    for ax, groups, title in ((axes[0], np.asarray(classes).astype(str), "by file label"),
-                              (axes[1], np.asarray(labels).astype(str), "by HAC cluster")):
+    for ax, groups, title in (
+        (axes[0], np.asarray(classes).astype(str), "by file label"),
+        (axes[1], np.asarray(labels).astype(str), "by HAC cluster"),
+    ):
         for i, g in enumerate(sorted(set(groups))):
             c = cycles[groups == g]
             ax.plot(pct, c.mean(axis=0), color=f"C{i}", label=f"{g} (n={len(c)})")

@@ -40,7 +40,9 @@ def _parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run the controller")
     src = r.add_mutually_exclusive_group()
-    src.add_argument("--udp", type=_address, default=("127.0.0.1", 9763), help="listen on HOST:PORT (default 127.0.0.1:9763)")
+    src.add_argument(
+        "--udp", type=_address, default=("127.0.0.1", 9763), help="listen on HOST:PORT (default 127.0.0.1:9763)"
+    )
     src.add_argument("--replay", type=Path, help="replay a recorded trial in-process instead of listening")
     r.add_argument("--fast", action="store_true", help="replay as fast as possible (simulated clock)")
     r.add_argument("--model", type=Path, help="coordination model file (default: params / Chapter 4's model)")
@@ -103,12 +105,18 @@ def _cmd_run(args) -> int:
             signal.signal(sig, handler)
     log = controller.frame_log()
     if args.log:
-        controller.write_log(args.log, meta={"model": str(args.model or model_path(p)), "data_source": artifact.data_source})
-    summary = {"frames": len(log), "predicted": int(np.isfinite(log.filter(like="pred_").to_numpy()).all(axis=1).sum()),
-               "source": controller.source_stats, "faults": controller.safety.fault_counts_,
-               "final_fault": fault_names(controller.safety.fault),
-               "stopped_by_signal": controller.stop_event.is_set(),
-               "actuators": {a.tag: a.mode.name for a in controller.actuators}}
+        controller.write_log(
+            args.log, meta={"model": str(args.model or model_path(p)), "data_source": artifact.data_source}
+        )
+    summary = {
+        "frames": len(log),
+        "predicted": int(np.isfinite(log.filter(like="pred_").to_numpy()).all(axis=1).sum()),
+        "source": controller.source_stats,
+        "faults": controller.safety.fault_counts_,
+        "final_fault": fault_names(controller.safety.fault),
+        "stopped_by_signal": controller.stop_event.is_set(),
+        "actuators": {a.tag: a.mode.name for a in controller.actuators},
+    }
     print(json.dumps(summary), flush=True)
     return 0
 

@@ -53,8 +53,12 @@ from opensourceleg.actuators.base import (
 
 #: Motor constants of a Dephy actpack-like motor (counts per rev, N m / A, ..., temperatures), for the API only.
 SIM_MOTOR_CONSTANTS = MOTOR_CONSTANTS(
-    MOTOR_COUNT_PER_REV=16384, NM_PER_AMP=0.1133, NM_PER_RAD_TO_K=1e-4, NM_S_PER_RAD_TO_B=1e-5,
-    MAX_CASE_TEMPERATURE=80.0, MAX_WINDING_TEMPERATURE=110.0,
+    MOTOR_COUNT_PER_REV=16384,
+    NM_PER_AMP=0.1133,
+    NM_PER_RAD_TO_K=1e-4,
+    NM_S_PER_RAD_TO_B=1e-5,
+    MAX_CASE_TEMPERATURE=80.0,
+    MAX_WINDING_TEMPERATURE=110.0,
 )
 
 
@@ -143,16 +147,21 @@ class SimulatedJointActuator(ActuatorBase):
         self._target = float(initial_position_rad)
         self._reading = float(initial_position_rad)
         self.n_updates = 0
-        super().__init__(tag=tag, gear_ratio=gear_ratio, motor_constants=SIM_MOTOR_CONSTANTS,
-                         frequency=int(frequency), offline=False)
+        super().__init__(
+            tag=tag, gear_ratio=gear_ratio, motor_constants=SIM_MOTOR_CONSTANTS, frequency=int(frequency), offline=False
+        )
 
     # -- opensourceleg API ---------------------------------------------------------------------------
     @property
     def _CONTROL_MODE_CONFIGS(self) -> CONTROL_MODE_CONFIGS:
         return CONTROL_MODE_CONFIGS(
             IDLE=ControlModeConfig(entry_callback=_noop, exit_callback=_noop),
-            POSITION=ControlModeConfig(entry_callback=self._enter_position, exit_callback=_noop, has_gains=True,
-                                       max_gains=ControlGains(kp=1e4, kd=1e3)),
+            POSITION=ControlModeConfig(
+                entry_callback=self._enter_position,
+                exit_callback=_noop,
+                has_gains=True,
+                max_gains=ControlGains(kp=1e4, kd=1e3),
+            ),
         )
 
     def _enter_position(self, _: Any) -> None:

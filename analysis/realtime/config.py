@@ -26,11 +26,17 @@ def controller_config(p: Any, **plant_overrides: float) -> ControllerConfig:
     s = p.safety
     plant = PlantConfig(**{**p.plant.model_dump(), **plant_overrides})
     return ControllerConfig(
-        control_rate_hz=p.control_rate_hz, max_rate_deg_s=s.max_rate_deg_s, input_timeout_s=s.input_timeout_s,
+        control_rate_hz=p.control_rate_hz,
+        max_rate_deg_s=s.max_rate_deg_s,
+        input_timeout_s=s.input_timeout_s,
         max_abs_angle_deg=s.max_abs_angle_deg,
-        limits={"knee": JointLimits(*s.knee_range_deg, s.knee_safe_deg),
-                "ankle": JointLimits(*s.ankle_range_deg, s.ankle_safe_deg)},
-        plant=plant, seed=p.seed)
+        limits={
+            "knee": JointLimits(*s.knee_range_deg, s.knee_safe_deg),
+            "ankle": JointLimits(*s.ankle_range_deg, s.ankle_safe_deg),
+        },
+        plant=plant,
+        seed=p.seed,
+    )
 
 
 def with_plant(config: ControllerConfig, **plant_overrides: float) -> ControllerConfig:

@@ -54,8 +54,16 @@ from .sources import SimClock
 JOINT_NAMES: dict[tuple[str, str], str] = {("jRightKnee", "Sagittal"): "knee", ("jRightAnkle", "Sagittal"): "ankle"}
 
 #: Frame-log columns besides the per-joint ones.
-FRAME_COLUMNS: tuple[str, ...] = ("sample", "source_time_s", "arrival_s", "command_s", "input_age_s", "compute_ms",
-                                  "good", "fault")
+FRAME_COLUMNS: tuple[str, ...] = (
+    "sample",
+    "source_time_s",
+    "arrival_s",
+    "command_s",
+    "input_age_s",
+    "compute_ms",
+    "good",
+    "fault",
+)
 #: Per-joint frame-log columns (``<stem>_<joint>_deg``).
 JOINT_COLUMN_STEMS: tuple[str, ...] = ("pred", "cmd", "act")
 
@@ -92,8 +100,9 @@ class ControllerConfig:
     max_rate_deg_s: float = 600.0
     input_timeout_s: float = 0.1
     max_abs_angle_deg: float = 180.0
-    limits: dict[str, JointLimits] = field(default_factory=lambda: {
-        "knee": JointLimits(-5.0, 120.0), "ankle": JointLimits(-30.0, 30.0)})
+    limits: dict[str, JointLimits] = field(
+        default_factory=lambda: {"knee": JointLimits(-5.0, 120.0), "ankle": JointLimits(-30.0, 30.0)}
+    )
     plant: PlantConfig = PlantConfig()
     seed: int = 0
 
@@ -133,23 +142,35 @@ class Controller:
         Clock for compute times (``time.perf_counter``).
     """
 
-    def __init__(self, predictor: FramePredictor, actuators: Sequence, safety: SafetyLayer, *, control_rate_hz: int,
-                 clock: Callable[[], float] = time.perf_counter, joint_names: Sequence[str] | None = None) -> None:
+    def __init__(
+        self,
+        predictor: FramePredictor,
+        actuators: Sequence,
+        safety: SafetyLayer,
+        *,
+        control_rate_hz: int,
+        clock: Callable[[], float] = time.perf_counter,
+        joint_names: Sequence[str] | None = None,
+    ) -> None:
         self.predictor = predictor
         self.actuators = list(actuators)
         self.safety = safety
         self.control_rate_hz = int(control_rate_hz)
         self.period_s = 1.0 / self.control_rate_hz
         self.perf = clock
-        self.joint_names = list(joint_names or [JOINT_NAMES.get(c, f"{c[0]}_{c[1]}")
-                                                for c in predictor.artifact.target_channels])
+        self.joint_names = list(
+            joint_names or [JOINT_NAMES.get(c, f"{c[0]}_{c[1]}") for c in predictor.artifact.target_channels]
+        )
         if len(self.actuators) != len(self.joint_names):
-            raise ValueError(f"{len(self.joint_names)} predicted joints need as many actuators, got {len(self.actuators)}")
+            raise ValueError(
+                f"{len(self.joint_names)} predicted joints need as many actuators, got {len(self.actuators)}"
+            )
         n = len(self.joint_names)
         cols = list(FRAME_COLUMNS) + [f"{s}_{j}_deg" for s in JOINT_COLUMN_STEMS for j in self.joint_names]
         self._frames = _Columns(cols)
-        self._ticks = _Columns(["time_s", "fault", "compute_ms"] + [f"{s}_{j}_deg" for s in ("cmd", "act")
-                                                                     for j in self.joint_names])
+        self._ticks = _Columns(
+            ["time_s", "fault", "compute_ms"] + [f"{s}_{j}_deg" for s in ("cmd", "act") for j in self.joint_names]
+        )
         self._row = np.empty(len(cols))
         self._tick_row = np.empty(3 + 2 * n)
         self._pred = np.full(n, np.nan)
@@ -161,8 +182,9 @@ class Controller:
         self.source_stats: dict[str, int] = {}
 
     @classmethod
-    def from_artifact(cls, artifact: ModelArtifact, *, config: ControllerConfig,
-                      clock: Callable[[], float] = time.perf_counter) -> Controller:
+    def from_artifact(
+        cls, artifact: ModelArtifact, *, config: ControllerConfig, clock: Callable[[], float] = time.perf_counter
+    ) -> Controller:
         """A controller with simulated OSL actuators for the artefact's target joints."""
         predictor = FramePredictor(artifact)
         names = [JOINT_NAMES.get(c, f"{c[0]}_{c[1]}") for c in artifact.target_channels]
@@ -170,19 +192,36 @@ class Controller:
         p = config.plant
         kd = critical_damping(p.kp_nm_per_rad, p.inertia_kg_m2, p.damping_ratio)
         start = [float(np.clip(0.0, lim.lower_deg, lim.upper_deg)) for lim in limits]
-        actuators = [SimulatedJointActuator(
-            tag=n, frequency=config.control_rate_hz, inertia_kg_m2=p.inertia_kg_m2,
-            damping_nm_s_per_rad=p.damping_nm_s_per_rad, kp_nm_per_rad=p.kp_nm_per_rad, kd_nm_s_per_rad=kd,
-            max_velocity_rad_s=p.max_velocity_rad_s, max_torque_nm=p.max_torque_nm,
-            encoder_noise_rad=np.deg2rad(p.encoder_noise_deg), gear_ratio=p.gear_ratio, substeps=p.substeps,
-            seed=config.seed + k, initial_position_rad=np.deg2rad(s0)) for k, (n, s0) in enumerate(zip(names, start, strict=True))]
+        actuators = [
+            SimulatedJointActuator(
+                tag=n,
+                frequency=config.control_rate_hz,
+                inertia_kg_m2=p.inertia_kg_m2,
+                damping_nm_s_per_rad=p.damping_nm_s_per_rad,
+                kp_nm_per_rad=p.kp_nm_per_rad,
+                kd_nm_s_per_rad=kd,
+                max_velocity_rad_s=p.max_velocity_rad_s,
+                max_torque_nm=p.max_torque_nm,
+                encoder_noise_rad=np.deg2rad(p.encoder_noise_deg),
+                gear_ratio=p.gear_ratio,
+                substeps=p.substeps,
+                seed=config.seed + k,
+                initial_position_rad=np.deg2rad(s0),
+            )
+            for k, (n, s0) in enumerate(zip(names, start, strict=True))
+        ]
         safe = [lim.safe_deg for lim in limits]
         safety = SafetyLayer(
-            lower_deg=np.array([lim.lower_deg for lim in limits]), upper_deg=np.array([lim.upper_deg for lim in limits]),
-            max_rate_deg_s=config.max_rate_deg_s, input_timeout_s=config.input_timeout_s,
-            control_period_s=1.0 / config.control_rate_hz, initial_deg=np.array(start),
+            lower_deg=np.array([lim.lower_deg for lim in limits]),
+            upper_deg=np.array([lim.upper_deg for lim in limits]),
+            max_rate_deg_s=config.max_rate_deg_s,
+            input_timeout_s=config.input_timeout_s,
+            control_period_s=1.0 / config.control_rate_hz,
+            initial_deg=np.array(start),
             safe_posture_deg=None if any(s is None for s in safe) else np.array(safe, dtype=np.float64),
-            max_abs_angle_deg=config.max_abs_angle_deg, recovery_frames=artifact.window)
+            max_abs_angle_deg=config.max_abs_angle_deg,
+            recovery_frames=artifact.window,
+        )
         ctl = cls(predictor, actuators, safety, control_rate_hz=config.control_rate_hz, clock=clock, joint_names=names)
         ctl.gains = (p.kp_nm_per_rad, kd)
         return ctl
@@ -229,8 +268,9 @@ class Controller:
         t_tick = self.perf()
         for f in frames:
             self._on_frame(f)
-        cmd = self.safety.command(self._pred if self._have_pred else None, now_s=now_s,
-                                  last_good_input_s=self._last_good_s)
+        cmd = self.safety.command(
+            self._pred if self._have_pred else None, now_s=now_s, last_good_input_s=self._last_good_s
+        )
         act_deg = [np.rad2deg(a.output_position) for a in self.actuators]
         for a, c in zip(self.actuators, cmd, strict=True):
             a.set_output_position(float(np.deg2rad(c)))
@@ -239,19 +279,27 @@ class Controller:
         n = len(self.joint_names)
         for frame, good, pred, t0 in self._pending:
             r = self._row
-            r[:8] = (frame.sample, frame.source_time_s, frame.arrival_s, issued_s, issued_s - frame.arrival_s,
-                     1000.0 * (t_cmd - t0), float(good), float(self.safety.fault))
-            r[8:8 + n] = pred
-            r[8 + n:8 + 2 * n] = cmd
-            r[8 + 2 * n:8 + 3 * n] = act_deg
+            r[:8] = (
+                frame.sample,
+                frame.source_time_s,
+                frame.arrival_s,
+                issued_s,
+                issued_s - frame.arrival_s,
+                1000.0 * (t_cmd - t0),
+                float(good),
+                float(self.safety.fault),
+            )
+            r[8 : 8 + n] = pred
+            r[8 + n : 8 + 2 * n] = cmd
+            r[8 + 2 * n : 8 + 3 * n] = act_deg
             self._frames.append(r)
         self._pending.clear()
         for a in self.actuators:
             a.update()
         tr = self._tick_row
         tr[:3] = (now_s, float(self.safety.fault), 1000.0 * (self.perf() - t_tick))
-        tr[3:3 + n] = cmd
-        tr[3 + n:] = [np.rad2deg(a.output_position) for a in self.actuators]
+        tr[3 : 3 + n] = cmd
+        tr[3 + n :] = [np.rad2deg(a.output_position) for a in self.actuators]
         self._ticks.append(tr)
         return cmd
 
@@ -280,16 +328,24 @@ class Controller:
 
         table = pa.Table.from_pandas(self.frame_log(), preserve_index=False)
         info = {"source_stats": self.source_stats, "faults": self.safety.fault_counts_, **(meta or {})}
-        table = table.replace_schema_metadata({**(table.schema.metadata or {}),
-                                               b"analysis.realtime": json.dumps(info, default=str).encode()})
+        table = table.replace_schema_metadata(
+            {**(table.schema.metadata or {}), b"analysis.realtime": json.dumps(info, default=str).encode()}
+        )
         with atomic_path(path) as tmp:
             pq.write_table(table, tmp)
         return path
 
 
-def run(controller: Controller, source, *, clock: Callable[[], float] = time.perf_counter,
-        duration_s: float | None = None, settle_s: float = 0.25, idle_exit_s: float | None = None,
-        progress: bool = False) -> Controller:
+def run(
+    controller: Controller,
+    source,
+    *,
+    clock: Callable[[], float] = time.perf_counter,
+    duration_s: float | None = None,
+    settle_s: float = 0.25,
+    idle_exit_s: float | None = None,
+    progress: bool = False,
+) -> Controller:
     """Run ticks until the input ends (plus ``settle_s``), ``duration_s`` passes, the stop event is set, or idle.
 
     With a :class:`SimClock` the loop advances the clock one period per tick (no sleeping);

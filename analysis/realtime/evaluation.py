@@ -48,7 +48,7 @@ def lag_s(actual: np.ndarray, delayed: np.ndarray, rate_hz: float, max_lag_s: fl
     m = int(round(max_lag_s * rate_hz))
     lags = np.arange(-m, m + 1)
     n = len(a)
-    cc = np.array([np.dot(a[max(0, -k):n - max(0, k)], b[max(0, k):n - max(0, -k)]) for k in lags])
+    cc = np.array([np.dot(a[max(0, -k) : n - max(0, k)], b[max(0, k) : n - max(0, -k)]) for k in lags])
     i = int(np.argmax(cc))
     frac = 0.0
     if 0 < i < len(cc) - 1:
@@ -58,9 +58,16 @@ def lag_s(actual: np.ndarray, delayed: np.ndarray, rate_hz: float, max_lag_s: fl
     return float((lags[i] + frac) / rate_hz)
 
 
-def simulate_replay(artifact: ModelArtifact, frames_deg: np.ndarray, *, rate_hz: float, config: ControllerConfig,
-                    latency_s: float = 0.0, frames_mask: np.ndarray | None = None,
-                    progress: bool = False) -> Controller:
+def simulate_replay(
+    artifact: ModelArtifact,
+    frames_deg: np.ndarray,
+    *,
+    rate_hz: float,
+    config: ControllerConfig,
+    latency_s: float = 0.0,
+    frames_mask: np.ndarray | None = None,
+    progress: bool = False,
+) -> Controller:
     """Replay ``frames_deg`` through a fresh controller on a simulated clock; returns the finished controller.
 
     ``frames_mask`` (bool per frame): frames left out (a dropout) where False.
@@ -93,12 +100,14 @@ class _MaskedReplay:
         return {**self.inner.stats(), "withheld": self.withheld}
 
 
-def actuated_at_frames(controller: Controller, times_s: np.ndarray, joint: str = "knee",
-                       column: str = "act") -> np.ndarray:
+def actuated_at_frames(
+    controller: Controller, times_s: np.ndarray, joint: str = "knee", column: str = "act"
+) -> np.ndarray:
     """The tick log's ``<column>_<joint>_deg`` linearly interpolated at ``times_s`` (controller clock)."""
     ticks = controller.tick_log()
-    return np.interp(times_s, ticks["time_s"].to_numpy(), ticks[f"{column}_{joint}_deg"].to_numpy(),
-                     left=np.nan, right=np.nan)
+    return np.interp(
+        times_s, ticks["time_s"].to_numpy(), ticks[f"{column}_{joint}_deg"].to_numpy(), left=np.nan, right=np.nan
+    )
 
 
 def predictions_by_sample(controller: Controller, n_frames: int, joint: str = "knee") -> np.ndarray:
@@ -111,8 +120,15 @@ def predictions_by_sample(controller: Controller, n_frames: int, joint: str = "k
     return out
 
 
-def score_replay(controller: Controller, actual_deg: np.ndarray, rate_hz: float, *, joint: str = "knee",
-                 skip_s: float = 1.0, max_lag_s: float = 0.5) -> dict[str, float]:
+def score_replay(
+    controller: Controller,
+    actual_deg: np.ndarray,
+    rate_hz: float,
+    *,
+    joint: str = "knee",
+    skip_s: float = 1.0,
+    max_lag_s: float = 0.5,
+) -> dict[str, float]:
     """RMSE of the predicted and actuated joint against ``actual_deg`` (per frame) and the actuated lag.
 
     The first ``skip_s`` (the window filling and the actuator leaving its start posture) is left out.
@@ -140,13 +156,25 @@ def latency_summary(compute_ms: np.ndarray, frame_period_ms: float) -> dict[str,
     """
     x = np.asarray(compute_ms, dtype=np.float64)
     x = x[np.isfinite(x)]
-    return {"p50": float(np.percentile(x, 50)), "p99": float(np.percentile(x, 99)), "max": float(x.max()),
-            "n": int(x.size), "deadline_misses": int((x > frame_period_ms).sum())}
+    return {
+        "p50": float(np.percentile(x, 50)),
+        "p99": float(np.percentile(x, 99)),
+        "max": float(x.max()),
+        "n": int(x.size),
+        "deadline_misses": int((x > frame_period_ms).sum()),
+    }
 
 
-def realtime_like_noise(trials: Sequence[pd.DataFrame], *, noise_std_deg: float, drift_deg_per_sqrt_min: float,
-                        latency_frames: int, seed: int, rate_hz: float = 60.0,
-                        clean_joints: Sequence[str] = ("jRightKnee", "jRightAnkle")) -> list[pd.DataFrame]:
+def realtime_like_noise(
+    trials: Sequence[pd.DataFrame],
+    *,
+    noise_std_deg: float,
+    drift_deg_per_sqrt_min: float,
+    latency_frames: int,
+    seed: int,
+    rate_hz: float = 60.0,
+    clean_joints: Sequence[str] = ("jRightKnee", "jRightAnkle"),
+) -> list[pd.DataFrame]:
     """Copies of HD trials with live-output-like corruption of the input joints: white noise, slow drift of
     the frontal and transverse planes (a random walk) and a fixed latency. ``clean_joints`` (the
     predicted joints: the training targets) are left exactly as they are.
@@ -180,8 +208,15 @@ def realtime_like_noise(trials: Sequence[pd.DataFrame], *, noise_std_deg: float,
     return out
 
 
-def corrupting(*, duplicate_every: int = 0, swap_every: int = 0, truncate_every: int = 0, wrong_id_every: int = 0,
-               wrong_count_every: int = 0, offset: int = 7):
+def corrupting(
+    *,
+    duplicate_every: int = 0,
+    swap_every: int = 0,
+    truncate_every: int = 0,
+    wrong_id_every: int = 0,
+    wrong_count_every: int = 0,
+    offset: int = 7,
+):
     """A ``corrupt`` hook for :class:`~analysis.realtime.sources.ReplaySender`: every ``k``-th frame (0 = never)
     is sent twice (duplicate), after the next one (out of order), truncated, with a wrong id, or with a
     wrong item count, each followed by the intact datagram where that keeps the frame.
@@ -200,7 +235,7 @@ def corrupting(*, duplicate_every: int = 0, swap_every: int = 0, truncate_every:
         if truncate_every and k % truncate_every == 0:
             out.append(data[: len(data) // 2])
         if wrong_id_every and k % wrong_id_every == 0:
-            out.append(b"MXTP99" + data[len(MXTP20_ID):])
+            out.append(b"MXTP99" + data[len(MXTP20_ID) :])
         if wrong_count_every and k % wrong_count_every == 0:
             out.append(data[:11] + bytes([data[11] - 1]) + data[12:])
         if swap_every and k % swap_every == 0 and not held:

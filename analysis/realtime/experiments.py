@@ -73,8 +73,10 @@ def training_trials(p: Any) -> tuple[list[pd.DataFrame], list[pd.DataFrame], pd.
     if t.max_train_trials is not None and len(idx) > t.max_train_trials:
         idx = idx.iloc[np.linspace(0, len(idx) - 1, t.max_train_trials).round().astype(int)].reset_index(drop=True)
     if len(idx) < t.n_val_trials + 1:
-        raise ValueError(f"{p.hd_source}: {len(idx)} training trial(s) of {t.train_activities}; need more than "
-                         f"n_val_trials={t.n_val_trials}")
+        raise ValueError(
+            f"{p.hd_source}: {len(idx)} training trial(s) of {t.train_activities}; need more than "
+            f"n_val_trials={t.n_val_trials}"
+        )
     if p.subject in set(idx["subject"]):
         raise AssertionError("the test subject leaked into training")
     sub = ds.subset(subject=sorted(idx["subject"].unique()))
@@ -91,32 +93,64 @@ def train_models(p: Any, *, progress: bool = False) -> dict[str, ModelArtifact]:
 
     t = p.training
     train, val, idx = training_trials(p)
-    kw = dict(input_channels=INPUT_SETS["full_body"], window=t.window, hidden_size=t.hidden_size,
-              num_layers=t.num_layers, learning_rate=t.learning_rate, batch_size=t.batch_size, epochs=t.epochs,
-              eval_every=t.eval_every, weight_decay=t.weight_decay, seed=p.seed, progress=progress,
-              num_threads=p.torch_threads)
-    meta = {"trained_by": "realtime stage", "train_trials": idx.loc[idx["role"] == "train", "subject"].tolist(),
-            "test_subject": p.subject}
+    kw = dict(
+        input_channels=INPUT_SETS["full_body"],
+        window=t.window,
+        hidden_size=t.hidden_size,
+        num_layers=t.num_layers,
+        learning_rate=t.learning_rate,
+        batch_size=t.batch_size,
+        epochs=t.epochs,
+        eval_every=t.eval_every,
+        weight_decay=t.weight_decay,
+        seed=p.seed,
+        progress=progress,
+        num_threads=p.torch_threads,
+    )
+    meta = {
+        "trained_by": "realtime stage",
+        "train_trials": idx.loc[idx["role"] == "train", "subject"].tolist(),
+        "test_subject": p.subject,
+    }
     models = {"clean": fit_coordination_model(train, val, meta={**meta, "inputs": "HD"}, **kw)}
-    noisy = realtime_like_noise(train, noise_std_deg=t.noise_std_deg, drift_deg_per_sqrt_min=t.drift_deg_per_sqrt_min,
-                                latency_frames=t.latency_frames, seed=p.seed)
-    noisy_val = realtime_like_noise(val, noise_std_deg=t.noise_std_deg, drift_deg_per_sqrt_min=t.drift_deg_per_sqrt_min,
-                                    latency_frames=t.latency_frames, seed=p.seed + 1)
-    models["noise_trained"] = fit_coordination_model(noisy, noisy_val, meta={**meta, "inputs": "HD + real-time-like noise"},
-                                                     **kw)
+    noisy = realtime_like_noise(
+        train,
+        noise_std_deg=t.noise_std_deg,
+        drift_deg_per_sqrt_min=t.drift_deg_per_sqrt_min,
+        latency_frames=t.latency_frames,
+        seed=p.seed,
+    )
+    noisy_val = realtime_like_noise(
+        val,
+        noise_std_deg=t.noise_std_deg,
+        drift_deg_per_sqrt_min=t.drift_deg_per_sqrt_min,
+        latency_frames=t.latency_frames,
+        seed=p.seed + 1,
+    )
+    models["noise_trained"] = fit_coordination_model(
+        noisy, noisy_val, meta={**meta, "inputs": "HD + real-time-like noise"}, **kw
+    )
     return models
 
 
-def replay_experiment(artifact: ModelArtifact, frames: np.ndarray, actual_knee_deg: np.ndarray, p: Any, *,
-                      rate_hz: float, **plant_overrides: float) -> tuple[dict[str, float], Controller]:
+def replay_experiment(
+    artifact: ModelArtifact,
+    frames: np.ndarray,
+    actual_knee_deg: np.ndarray,
+    p: Any,
+    *,
+    rate_hz: float,
+    **plant_overrides: float,
+) -> tuple[dict[str, float], Controller]:
     """Replay frames through the controller (simulated clock) and score the knee; returns (scores, controller)."""
     cfg = controller_config(p, **plant_overrides)
     ctl = simulate_replay(artifact, frames, rate_hz=rate_hz, config=cfg, progress=p.progress)
     return score_replay(ctl, actual_knee_deg, rate_hz, skip_s=p.skip_s, max_lag_s=p.max_lag_s), ctl
 
 
-def gain_sweep(artifact: ModelArtifact, frames: np.ndarray, actual_knee_deg: np.ndarray, p: Any, *,
-               rate_hz: float) -> pd.DataFrame:
+def gain_sweep(
+    artifact: ModelArtifact, frames: np.ndarray, actual_knee_deg: np.ndarray, p: Any, *, rate_hz: float
+) -> pd.DataFrame:
     """Actuated error and lag over ``gain_sweep_kp`` (critically damped at each stiffness)."""
     rows = []
     for kp in p.gain_sweep_kp:
@@ -125,21 +159,31 @@ def gain_sweep(artifact: ModelArtifact, frames: np.ndarray, actual_knee_deg: np.
         log = ctl.frame_log()
         pred[log["sample"].to_numpy()] = log["pred_knee_deg"].to_numpy()
         vs_pred = score_replay(ctl, pred, rate_hz, skip_s=p.skip_s, max_lag_s=p.max_lag_s)
-        rows.append({"kp_nm_per_rad": kp, "rmse_actuated_deg": score["rmse_actuated_deg"], "lag_s": score["lag_s"],
-                     "tracking_rmse_deg": vs_pred["rmse_actuated_deg"], "tracking_lag_s": vs_pred["lag_s"]})
+        rows.append(
+            {
+                "kp_nm_per_rad": kp,
+                "rmse_actuated_deg": score["rmse_actuated_deg"],
+                "lag_s": score["lag_s"],
+                "tracking_rmse_deg": vs_pred["rmse_actuated_deg"],
+                "tracking_lag_s": vs_pred["lag_s"],
+            }
+        )
     return pd.DataFrame(rows)
 
 
-def _udp_run(artifact: ModelArtifact, frames: np.ndarray, p: Any, *, rate_hz: float, corrupt=None,
-             drop: np.ndarray | None = None) -> tuple[Controller, ReplaySender, UdpSource]:
+def _udp_run(
+    artifact: ModelArtifact, frames: np.ndarray, p: Any, *, rate_hz: float, corrupt=None, drop: np.ndarray | None = None
+) -> tuple[Controller, ReplaySender, UdpSource]:
     cfg = controller_config(p)
     ctl = Controller.from_artifact(artifact, config=cfg)
     src = UdpSource("127.0.0.1", 0, rate_hz=rate_hz)
     src.open()
     hook = corrupt
     if drop is not None:
+
         def hook(i, data, _inner=corrupt):
             return [] if drop[i] else (_inner(i, data) if _inner else [data])
+
     sender = ReplaySender(frames, src.address, rate_hz=rate_hz, corrupt=hook)
     opened = src.open
     src.open = lambda: None
@@ -160,8 +204,13 @@ def udp_latency_run(artifact: ModelArtifact, frames: np.ndarray, p: Any, *, rate
     ctl, sender, src = _udp_run(artifact, frames[:n], p, rate_hz=rate_hz)
     log = ctl.frame_log()
     e2e = (log["command_s"].to_numpy() - sender.send_times_s[log["sample"].to_numpy()]) * 1000.0
-    return {"log": log, "e2e_ms": e2e, "source": src.stats(), "wall_s": time.perf_counter() - t0,
-            "ticks": ctl.tick_log()}
+    return {
+        "log": log,
+        "e2e_ms": e2e,
+        "source": src.stats(),
+        "wall_s": time.perf_counter() - t0,
+        "ticks": ctl.tick_log(),
+    }
 
 
 def fault_injection_frames(frames: np.ndarray, p: Any, *, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
@@ -169,13 +218,13 @@ def fault_injection_frames(frames: np.ndarray, p: Any, *, rate_hz: float) -> tup
     f = p.faults
     out = frames.copy()
     i = int(f.nan_at_s * rate_hz)
-    out[i:i + f.nan_frames] = np.nan
+    out[i : i + f.nan_frames] = np.nan
     j = int(f.spike_at_s * rate_hz)
     if j < len(out):
         out[j, :, 2] = f.spike_deg
     drop = np.zeros(len(out), dtype=bool)
     k = int(f.dropout_at_s * rate_hz)
-    drop[k:k + int(round(f.dropout_s * rate_hz))] = True
+    drop[k : k + int(round(f.dropout_s * rate_hz))] = True
     return out, drop
 
 
@@ -184,9 +233,21 @@ def fault_injection_run(artifact: ModelArtifact, frames: np.ndarray, p: Any, *, 
     n = min(len(frames), int(p.udp_s * rate_hz))
     bad, drop = fault_injection_frames(frames[:n], p, rate_hz=rate_hz)
     f = p.faults
-    hook = corrupting(duplicate_every=f.duplicate_every, swap_every=f.swap_every, truncate_every=f.truncate_every,
-                      wrong_id_every=f.wrong_id_every, wrong_count_every=f.wrong_count_every)
+    hook = corrupting(
+        duplicate_every=f.duplicate_every,
+        swap_every=f.swap_every,
+        truncate_every=f.truncate_every,
+        wrong_id_every=f.wrong_id_every,
+        wrong_count_every=f.wrong_count_every,
+    )
     ctl, sender, src = _udp_run(artifact, bad, p, rate_hz=rate_hz, corrupt=hook, drop=drop)
-    return {"log": ctl.frame_log(), "ticks": ctl.tick_log(), "faults": dict(ctl.safety.fault_counts_),
-            "source": src.stats(), "errors": list(src.errors), "dropped": drop, "frames": bad,
-            "actuators_stopped": all(a.mode.name == "IDLE" for a in ctl.actuators)}
+    return {
+        "log": ctl.frame_log(),
+        "ticks": ctl.tick_log(),
+        "faults": dict(ctl.safety.fault_counts_),
+        "source": src.stats(),
+        "errors": list(src.errors),
+        "dropped": drop,
+        "frames": bad,
+        "actuators_stopped": all(a.mode.name == "IDLE" for a in ctl.actuators),
+    }

@@ -93,7 +93,9 @@ def _connection_ids() -> tuple[np.ndarray, np.ndarray]:
 
 #: Parent and child connection ids of each joint, in :data:`JOINTS` order.
 PARENT_IDS, CHILD_IDS = _connection_ids()
-_JOINT_OF_IDS: dict[tuple[int, int], int] = {(int(p), int(c)): i for i, (p, c) in enumerate(zip(PARENT_IDS, CHILD_IDS, strict=True))}
+_JOINT_OF_IDS: dict[tuple[int, int], int] = {
+    (int(p), int(c)): i for i, (p, c) in enumerate(zip(PARENT_IDS, CHILD_IDS, strict=True))
+}
 _HEADER = struct.Struct(HEADER_FORMAT)
 # fast path of a full datagram in JOINTS order: its 44 connection ids as one struct, its rotations as a strided view
 _IDS = struct.Struct(">" + "ii12x" * len(JOINTS))
@@ -157,9 +159,18 @@ def encode_joint_angles(
     items["parent"] = PARENT_IDS
     items["child"] = CHILD_IDS
     items["rot"] = a
-    header = _HEADER.pack(MXTP20_ID, sample_counter & 0xFFFFFFFF, datagram_counter & 0xFF, len(JOINTS),
-                          time_code_ms & 0xFFFFFFFF, character_id & 0xFF, N_BODY_SEGMENTS, 0, 0,
-                          len(JOINTS) * ITEM_SIZE)
+    header = _HEADER.pack(
+        MXTP20_ID,
+        sample_counter & 0xFFFFFFFF,
+        datagram_counter & 0xFF,
+        len(JOINTS),
+        time_code_ms & 0xFFFFFFFF,
+        character_id & 0xFF,
+        N_BODY_SEGMENTS,
+        0,
+        0,
+        len(JOINTS) * ITEM_SIZE,
+    )
     return header + items.tobytes()
 
 
@@ -193,11 +204,13 @@ def parse_joint_angles(data: bytes | bytearray | memoryview, *, name: str = "dat
     if n_items == 0 or n_items > len(JOINTS):
         raise DatagramError(name, "number of items", f"1..{len(JOINTS)} joints", str(n_items))
     if payload != n_items * ITEM_SIZE:
-        raise DatagramError(name, "payload size", f"{n_items * ITEM_SIZE} bytes ({n_items} items x {ITEM_SIZE})",
-                            f"{payload} bytes")
+        raise DatagramError(
+            name, "payload size", f"{n_items * ITEM_SIZE} bytes ({n_items} items x {ITEM_SIZE})", f"{payload} bytes"
+        )
     if n - HEADER_SIZE != payload:
-        raise DatagramError(name, "payload", f"{payload} bytes ({n_items} items x {ITEM_SIZE})",
-                            f"{n - HEADER_SIZE} bytes")
+        raise DatagramError(
+            name, "payload", f"{payload} bytes ({n_items} items x {ITEM_SIZE})", f"{n - HEADER_SIZE} bytes"
+        )
     if n_items == len(JOINTS) and _IDS.unpack_from(data, HEADER_SIZE) == _CANONICAL_IDS:
         angles = np.frombuffer(data, dtype=_ROT_DTYPE, count=n_items, offset=HEADER_SIZE)["rot"].astype(np.float64)
     else:

@@ -50,7 +50,9 @@ def channel_indices(channels: Sequence[Channel]) -> np.ndarray:
     try:
         return np.asarray([JOINTS.index(j) * len(PLANES) + PLANES.index(p) for j, p in channels], dtype=np.intp)
     except ValueError as exc:
-        raise ValueError(f"unknown channel in {list(channels)}: joints from analysis.io.JOINTS, planes {PLANES}") from exc
+        raise ValueError(
+            f"unknown channel in {list(channels)}: joints from analysis.io.JOINTS, planes {PLANES}"
+        ) from exc
 
 
 class WindowLSTM:
@@ -76,13 +78,18 @@ class WindowLSTM:
     def __init__(self, net: CoordinationLSTM) -> None:
         sd = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in net.state_dict().items()}
         self.hidden_size = h = int(net.hidden_size)
-        self.layers = [(np.ascontiguousarray(sd[f"lstm.weight_ih_l{k}"].T),
-                        np.ascontiguousarray(sd[f"lstm.weight_hh_l{k}"].T),
-                        sd[f"lstm.bias_ih_l{k}"] + sd[f"lstm.bias_hh_l{k}"]) for k in range(int(net.num_layers))]
+        self.layers = [
+            (
+                np.ascontiguousarray(sd[f"lstm.weight_ih_l{k}"].T),
+                np.ascontiguousarray(sd[f"lstm.weight_hh_l{k}"].T),
+                sd[f"lstm.bias_ih_l{k}"] + sd[f"lstm.bias_hh_l{k}"],
+            )
+            for k in range(int(net.num_layers))
+        ]
         self.head_w = np.ascontiguousarray(sd["head.weight"].T)
         self.head_b = sd["head.bias"]
         self._gates = np.empty(4 * h, np.float32)
-        self._gi, self._gf, self._gg, self._go = (self._gates[k * h:(k + 1) * h] for k in range(4))
+        self._gi, self._gf, self._gg, self._go = (self._gates[k * h : (k + 1) * h] for k in range(4))
         self._h = np.empty(h, np.float32)
         self._c = np.empty(h, np.float32)
         self._tmp = np.empty(h, np.float32)
@@ -183,7 +190,7 @@ class FramePredictor:
         if not self.ready:
             raise RuntimeError(f"need {self.window} frames before predicting, have {self.n_frames}")
         start = self._pos + 1
-        y = self._lstm(self._buf[start:start + self.window])
+        y = self._lstm(self._buf[start : start + self.window])
         np.multiply(y, self._out_span, out=self._out)
         self._out += self._out_lo
         return self._out
@@ -196,7 +203,7 @@ class FramePredictor:
         outs = []
         with torch.inference_mode():
             for i in range(0, len(x), batch_size):
-                outs.append(self.net(torch.from_numpy(x[i:i + batch_size])).numpy().astype(np.float64))
+                outs.append(self.net(torch.from_numpy(x[i : i + batch_size])).numpy().astype(np.float64))
         y = np.concatenate(outs) if outs else np.empty((0, len(self.target_index)))
         return y * self._out_span + self._out_lo
 
@@ -219,9 +226,9 @@ def offline_predictions(artifact: ModelArtifact, frames_deg: np.ndarray, batch_s
     res = []
     with torch.inference_mode():
         for i in range(0, len(win), batch_size):
-            res.append(pred.net(torch.from_numpy(np.ascontiguousarray(win[i:i + batch_size]))).numpy())
+            res.append(pred.net(torch.from_numpy(np.ascontiguousarray(win[i : i + batch_size]))).numpy())
     y = np.concatenate(res).astype(np.float64)
-    out[L - 1:] = y * pred._out_span + pred._out_lo
+    out[L - 1 :] = y * pred._out_span + pred._out_lo
     return out
 
 
@@ -245,14 +252,21 @@ def tiny_artifact(
     """
     torch.manual_seed(seed)
     channels = INPUT_SETS[input_set]
-    net = CoordinationLSTM(n_inputs=len(channels), hidden_size=hidden_size, num_layers=num_layers,
-                           n_outputs=len(TARGET_CHANNELS))
+    net = CoordinationLSTM(
+        n_inputs=len(channels), hidden_size=hidden_size, num_layers=num_layers, n_outputs=len(TARGET_CHANNELS)
+    )
     n = len(channels)
     return ModelArtifact(
         state_dict={k: v.detach().clone() for k, v in net.state_dict().items()},
-        config=net.config(), input_channels=channels, target_channels=TARGET_CHANNELS, window=window,
+        config=net.config(),
+        input_channels=channels,
+        target_channels=TARGET_CHANNELS,
+        window=window,
         sampling_rate_hz=60.0,
         input_scaler=MinMaxScaler(np.full(n, input_range_deg[0]), np.full(n, input_range_deg[1])),
-        target_scaler=MinMaxScaler(np.array([r[0] for r in target_range_deg]), np.array([r[1] for r in target_range_deg])),
-        data_source="synthetic cohort", meta={"note": "random weights (tests)"},
+        target_scaler=MinMaxScaler(
+            np.array([r[0] for r in target_range_deg]), np.array([r[1] for r in target_range_deg])
+        ),
+        data_source="synthetic cohort",
+        meta={"note": "random weights (tests)"},
     )

@@ -41,8 +41,11 @@ FAULT_STALE_INPUT: int = 2
 #: The network produced a non-finite value.
 FAULT_BAD_PREDICTION: int = 4
 #: Fault names by bit.
-FAULT_NAMES: dict[int, str] = {FAULT_BAD_INPUT: "bad_input", FAULT_STALE_INPUT: "stale_input",
-                               FAULT_BAD_PREDICTION: "bad_prediction"}
+FAULT_NAMES: dict[int, str] = {
+    FAULT_BAD_INPUT: "bad_input",
+    FAULT_STALE_INPUT: "stale_input",
+    FAULT_BAD_PREDICTION: "bad_prediction",
+}
 
 
 def fault_names(fault: int) -> list[str]:
@@ -102,8 +105,11 @@ class SafetyLayer:
         self.input_timeout_s = float(input_timeout_s)
         self.max_abs_angle_deg = float(max_abs_angle_deg)
         self.recovery_frames = int(recovery_frames)
-        self.safe_posture_deg = None if safe_posture_deg is None else np.clip(
-            np.asarray(safe_posture_deg, dtype=np.float64), self.lower_deg, self.upper_deg)
+        self.safe_posture_deg = (
+            None
+            if safe_posture_deg is None
+            else np.clip(np.asarray(safe_posture_deg, dtype=np.float64), self.lower_deg, self.upper_deg)
+        )
         self.command_deg = np.clip(np.asarray(initial_deg, dtype=np.float64), self.lower_deg, self.upper_deg).copy()
         self._held = self.command_deg.copy()
         self._target = self.command_deg.copy()
@@ -131,7 +137,9 @@ class SafetyLayer:
             self.fault &= ~FAULT_BAD_INPUT
         return True
 
-    def command(self, prediction_deg: np.ndarray | None, *, now_s: float, last_good_input_s: float | None) -> np.ndarray:
+    def command(
+        self, prediction_deg: np.ndarray | None, *, now_s: float, last_good_input_s: float | None
+    ) -> np.ndarray:
         """The next safe command (degrees) from the latest prediction, at time ``now_s``.
 
         Parameters
@@ -152,7 +160,11 @@ class SafetyLayer:
             self.fault &= ~FAULT_STALE_INPUT
         if prediction_deg is not None and not np.isfinite(prediction_deg).all():
             self._raise(FAULT_BAD_PREDICTION)
-        elif self.fault & FAULT_BAD_PREDICTION and prediction_deg is not None and self._good_streak >= self.recovery_frames:
+        elif (
+            self.fault & FAULT_BAD_PREDICTION
+            and prediction_deg is not None
+            and self._good_streak >= self.recovery_frames
+        ):
             self.fault &= ~FAULT_BAD_PREDICTION
         if self.fault:
             goal = self._held if self.safe_posture_deg is None else self.safe_posture_deg

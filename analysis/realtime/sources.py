@@ -133,8 +133,14 @@ class ReplaySource:
         Extra transport delay added to every frame's availability.
     """
 
-    def __init__(self, frames_deg: np.ndarray, rate_hz: float, *, clock: Callable[[], float] = time.perf_counter,
-                 latency_s: float = 0.0) -> None:
+    def __init__(
+        self,
+        frames_deg: np.ndarray,
+        rate_hz: float,
+        *,
+        clock: Callable[[], float] = time.perf_counter,
+        latency_s: float = 0.0,
+    ) -> None:
         self.frames = np.asarray(frames_deg, dtype=np.float64)
         if self.frames.ndim != 3 or self.frames.shape[1:] != (len(JOINTS), len(PLANES)):
             raise ValueError(f"frames_deg must be frames x {len(JOINTS)} x {len(PLANES)}, got {self.frames.shape}")
@@ -187,8 +193,14 @@ class UdpSource:
         Arrival-time clock.
     """
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 0, *, rate_hz: float = 60.0,
-                 clock: Callable[[], float] = time.perf_counter) -> None:
+    def __init__(
+        self,
+        host: str = "127.0.0.1",
+        port: int = 0,
+        *,
+        rate_hz: float = 60.0,
+        clock: Callable[[], float] = time.perf_counter,
+    ) -> None:
         self.host, self.port = host, int(port)
         self.rate_hz = float(rate_hz)
         self.clock = clock
@@ -279,9 +291,16 @@ class ReplaySender:
         (none, several, altered ones).
     """
 
-    def __init__(self, frames_deg: np.ndarray, address: tuple[str, int], *, rate_hz: float | None = 60.0,
-                 clock: Callable[[], float] = time.perf_counter, start_sample: int = 0,
-                 corrupt: Callable[[int, bytes], list[bytes]] | None = None) -> None:
+    def __init__(
+        self,
+        frames_deg: np.ndarray,
+        address: tuple[str, int],
+        *,
+        rate_hz: float | None = 60.0,
+        clock: Callable[[], float] = time.perf_counter,
+        start_sample: int = 0,
+        corrupt: Callable[[int, bytes], list[bytes]] | None = None,
+    ) -> None:
         self.corrupt = corrupt
         self.frames = np.asarray(frames_deg, dtype=np.float64)
         self.address = (address[0], int(address[1]))
@@ -303,10 +322,13 @@ class ReplaySender:
                     delay = t_start + i / self.rate_hz - time.perf_counter()
                     if delay > 0:
                         time.sleep(delay)
-                data = encode_joint_angles(frame, sample_counter=self.start_sample + i,
-                                           time_code_ms=int(round(1000 * i / (self.rate_hz or 60.0))))
+                data = encode_joint_angles(
+                    frame,
+                    sample_counter=self.start_sample + i,
+                    time_code_ms=int(round(1000 * i / (self.rate_hz or 60.0))),
+                )
                 self.send_times_s[i] = self.clock()
-                for d in (self.corrupt(i, data) if self.corrupt is not None else (data,)):
+                for d in self.corrupt(i, data) if self.corrupt is not None else (data,):
                     sock.sendto(d, self.address)
                     self.n_sent += 1
         return self

@@ -30,8 +30,20 @@ VALUES_FILE: Path = Path(__file__).with_name("dissertation_values.yaml")
 
 #: Rule kinds :mod:`analysis.summary.rules` knows (the yaml is checked against this list).
 RULE_KINDS: tuple[str, ...] = (
-    "within_abs", "within_rel", "within_sd", "at_most", "at_least", "equals", "compare", "equivalent",
-    "decreasing", "difference", "close_to_metric", "argmax_equals", "recall_within", "info",
+    "within_abs",
+    "within_rel",
+    "within_sd",
+    "at_most",
+    "at_least",
+    "equals",
+    "compare",
+    "equivalent",
+    "decreasing",
+    "difference",
+    "close_to_metric",
+    "argmax_equals",
+    "recall_within",
+    "info",
 )
 REDUCERS: tuple[str, ...] = ("mean", "max", "min", "absmax")
 
@@ -101,9 +113,14 @@ class Rule(_Model):
     def _check(self) -> Rule:
         if self.kind not in RULE_KINDS:
             raise ValueError(f"unknown rule kind {self.kind!r}; expected one of {RULE_KINDS}")
-        needs = {"within_abs": ["tolerance"], "within_rel": ["tolerance"], "compare": ["op", "other"],
-                 "difference": ["other", "tolerance"], "close_to_metric": ["other", "tolerance"],
-                 "recall_within": ["tolerance"]}
+        needs = {
+            "within_abs": ["tolerance"],
+            "within_rel": ["tolerance"],
+            "compare": ["op", "other"],
+            "difference": ["other", "tolerance"],
+            "close_to_metric": ["other", "tolerance"],
+            "recall_within": ["tolerance"],
+        }
         missing = [f for f in needs.get(self.kind, []) if getattr(self, f) is None]
         if missing:
             raise ValueError(f"rule {self.kind!r} needs {missing}")
@@ -132,8 +149,15 @@ class ReferenceValue(_Model):
             raise ValueError("a value judged by a rule needs `metric`")
         if self.rule.kind == "within_sd" and self.sd is None:
             raise ValueError("rule within_sd needs the dissertation's `sd`")
-        if self.rule.kind in ("within_abs", "within_rel", "within_sd", "at_most", "at_least", "equals",
-                              "argmax_equals") and not isinstance(self.value, (int, float)):
+        if self.rule.kind in (
+            "within_abs",
+            "within_rel",
+            "within_sd",
+            "at_most",
+            "at_least",
+            "equals",
+            "argmax_equals",
+        ) and not isinstance(self.value, (int, float)):
             raise ValueError(f"rule {self.rule.kind!r} needs a numeric value")
         return self
 

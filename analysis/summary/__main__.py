@@ -36,8 +36,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--profile", default=None, help="parameter profile (default: params.yaml's)")
     parser.add_argument("--require-all", action="store_true", help="check: a chapter that has not run fails")
     parser.add_argument("--rel-tol", type=float, default=0.0, help="diff: relative tolerance (default: exact)")
-    parser.add_argument("--known", action="store_true",
-                        help="diff: leave out the metrics params.yaml lists as nondeterministic (summary.nondeterministic)")
+    parser.add_argument(
+        "--known",
+        action="store_true",
+        help="diff: leave out the metrics params.yaml lists as nondeterministic (summary.nondeterministic)",
+    )
     args = parser.parse_intermixed_args(argv)
 
     if args.command == "diff":
@@ -50,8 +53,9 @@ def main(argv: list[str] | None = None) -> int:
         known = None
         if args.known:
             try:
-                known = validate_section("summary", None, profile=args.profile or load_raw().get("profile", "default")
-                                         ).nondeterministic
+                known = validate_section(
+                    "summary", None, profile=args.profile or load_raw().get("profile", "default")
+                ).nondeterministic
             except ParameterError as exc:
                 print(f"error: {exc}", file=sys.stderr)
                 return 2
@@ -82,27 +86,49 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "check":
         bad = failures(rows, allowed=allowed, require_all=args.require_all or p.require_all_chapters)
         for r in bad:
-            print(f"FAIL {r.ref.id}: {r.agrees}: dissertation {r.ref.display_value()}, this run {r.verdict.run_text} "
-                  f"({r.verdict.detail})", file=sys.stderr)
+            print(
+                f"FAIL {r.ref.id}: {r.agrees}: dissertation {r.ref.display_value()}, this run {r.verdict.run_text} "
+                f"({r.verdict.detail})",
+                file=sys.stderr,
+            )
         ok = len(rows) - len(bad)
         print(f"summary check: {ok}/{len(rows)} values pass, {len(bad)} fail", file=sys.stderr if bad else sys.stdout)
         return 1 if bad else 0
 
     t0 = time.perf_counter()
-    header = (f"# Dissertation vs this run\n\nProfile `{profile}`. Written by `python -m analysis.summary build` from "
-              "`results/*/metrics.json` and `analysis/reference/dissertation_values.yaml`; the rule of each row is "
-              "in its last column.\n\n")
+    header = (
+        f"# Dissertation vs this run\n\nProfile `{profile}`. Written by `python -m analysis.summary build` from "
+        "`results/*/metrics.json` and `analysis/reference/dissertation_values.yaml`; the rule of each row is "
+        "in its last column.\n\n"
+    )
     write_text_atomic(paths.ensure_dir(paths.REPORTS_DIR) / "summary.md", header + md)
     rev = git_revision()
-    index = build_report(rows, reports_dir=paths.REPORTS_DIR, figures_dir=paths.FIGURES_DIR,
-                         results_dir=paths.RESULTS_DIR, profile=profile, packages=p.software_packages,
-                         git_revision=rev, allowed=allowed, hide_code=p.hide_code, thumb_width_px=p.thumb_width_px,
-                         nondeterministic=p.nondeterministic)
+    index = build_report(
+        rows,
+        reports_dir=paths.REPORTS_DIR,
+        figures_dir=paths.FIGURES_DIR,
+        results_dir=paths.RESULTS_DIR,
+        profile=profile,
+        packages=p.software_packages,
+        git_revision=rev,
+        allowed=allowed,
+        hide_code=p.hide_code,
+        thumb_width_px=p.thumb_width_px,
+        nondeterministic=p.nondeterministic,
+    )
     sources = sorted({r.data_source for r in rows if r.data_source != "-"})
-    write_metrics("summary", metrics_of(rows), data_source="; ".join(sources) or "no chapter results yet",
-                  profile=profile, parameters=p.model_dump(), root=paths.RESULTS_DIR)
-    print(f"{len(rows)} reported values -> {paths.relative_to_root(paths.REPORTS_DIR / 'summary.md')}, "
-          f"{paths.relative_to_root(index)} in {time.perf_counter() - t0:.1f} s")
+    write_metrics(
+        "summary",
+        metrics_of(rows),
+        data_source="; ".join(sources) or "no chapter results yet",
+        profile=profile,
+        parameters=p.model_dump(),
+        root=paths.RESULTS_DIR,
+    )
+    print(
+        f"{len(rows)} reported values -> {paths.relative_to_root(paths.REPORTS_DIR / 'summary.md')}, "
+        f"{paths.relative_to_root(index)} in {time.perf_counter() - t0:.1f} s"
+    )
     return 0
 
 

@@ -40,7 +40,12 @@ def _flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
 
 
 def _same(a: Any, b: Any, rel_tol: float) -> bool:
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool) and not isinstance(b, bool):
+    if (
+        isinstance(a, (int, float))
+        and isinstance(b, (int, float))
+        and not isinstance(a, bool)
+        and not isinstance(b, bool)
+    ):
         return math.isclose(a, b, rel_tol=rel_tol, abs_tol=0.0) if rel_tol else a == b
     return a == b
 
@@ -70,8 +75,9 @@ def is_known(chapter: str, key: str, known: Mapping[str, str] | None) -> bool:
     return any(fnmatch.fnmatchcase(name, pat) or fnmatch.fnmatchcase(name, pat + ".*") for pat in (known or {}))
 
 
-def diff_results(results_a: Path, results_b: Path, *, rel_tol: float = 0.0,
-                 known: Mapping[str, str] | None = None) -> dict[str, list[tuple[str, Any, Any]]]:
+def diff_results(
+    results_a: Path, results_b: Path, *, rel_tol: float = 0.0, known: Mapping[str, str] | None = None
+) -> dict[str, list[tuple[str, Any, Any]]]:
     """Per chapter (a folder with ``metrics.json`` in either tree), the values that differ.
 
     A chapter present in only one tree is reported as one difference ``("<file>", ...)``. Metrics

@@ -42,8 +42,11 @@ from ..paths import PROJECT_ROOT
 from .table import COLUMNS, Row, counts
 
 #: Script and stylesheet tags that would load something from the network (removed from rendered notebooks).
-_REMOTE_TAG = re.compile(r"<script[^>]*\ssrc=\"(?:https?:)?//[^\"]*\"[^>]*>\s*</script>|<script[^>]*\ssrc=\"\"[^>]*>\s*</script>"
-                         r"|<link[^>]*\shref=\"(?:https?:)?//[^\"]*\"[^>]*>", re.I)
+_REMOTE_TAG = re.compile(
+    r"<script[^>]*\ssrc=\"(?:https?:)?//[^\"]*\"[^>]*>\s*</script>|<script[^>]*\ssrc=\"\"[^>]*>\s*</script>"
+    r"|<link[^>]*\shref=\"(?:https?:)?//[^\"]*\"[^>]*>",
+    re.I,
+)
 
 
 #: Inline scripts that import from a CDN (nbconvert's Mermaid loader): removed, the report stays offline.
@@ -71,12 +74,21 @@ def new_demo_notebook() -> nbformat.NotebookNode:
 
     png = base64.b64encode(_tiny_png()).decode()
     nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_markdown_cell("# Demo\nA demo notebook."),
-                nbformat.v4.new_code_cell("profile = 'smoke'", metadata={"tags": ["injected-parameters"]}),
-                nbformat.v4.new_code_cell("plot()", outputs=[nbformat.v4.new_output(
-                    "display_data", data={"image/png": png, "text/plain": "<Figure>"})])]
-    nb.metadata["papermill"] = {"duration": 1.5, "start_time": "2026-01-01T00:00:00", "end_time": "2026-01-01T00:00:01.5",
-                                "parameters": {"profile": "smoke"}, "exception": None}
+    nb.cells = [
+        nbformat.v4.new_markdown_cell("# Demo\nA demo notebook."),
+        nbformat.v4.new_code_cell("profile = 'smoke'", metadata={"tags": ["injected-parameters"]}),
+        nbformat.v4.new_code_cell(
+            "plot()",
+            outputs=[nbformat.v4.new_output("display_data", data={"image/png": png, "text/plain": "<Figure>"})],
+        ),
+    ]
+    nb.metadata["papermill"] = {
+        "duration": 1.5,
+        "start_time": "2026-01-01T00:00:00",
+        "end_time": "2026-01-01T00:00:01.5",
+        "parameters": {"profile": "smoke"},
+        "exception": None,
+    }
     return nb
 
 
@@ -88,8 +100,12 @@ def _tiny_png() -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
 
     raw = b"".join(b"\x00" + b"\x00\x72\xb2" * 4 for _ in range(4))
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 4, 4, 8, 2, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", struct.pack(">IIBBBBB", 4, 4, 8, 2, 0, 0, 0))
+        + chunk(b"IDAT", zlib.compress(raw))
+        + chunk(b"IEND", b"")
+    )
 
 
 def _title(nb: nbformat.NotebookNode, fallback: str) -> str:
@@ -101,8 +117,9 @@ def _title(nb: nbformat.NotebookNode, fallback: str) -> str:
     return fallback
 
 
-def render_notebook(nb: nbformat.NotebookNode | Path, out: Path, *, name: str, stage: str | None = None,
-                    hide_code: bool = False) -> NotebookInfo:
+def render_notebook(
+    nb: nbformat.NotebookNode | Path, out: Path, *, name: str, stage: str | None = None, hide_code: bool = False
+) -> NotebookInfo:
     """Render one executed notebook to a self-contained HTML file.
 
     Parameters
@@ -126,17 +143,29 @@ def render_notebook(nb: nbformat.NotebookNode | Path, out: Path, *, name: str, s
 
     if not isinstance(nb, nbformat.NotebookNode):
         nb = nbformat.read(nb, as_version=4)
-    exporter = HTMLExporter(template_name="lab", mathjax_url="", require_js_url="", embed_images=True,
-                            exclude_input=hide_code)
+    exporter = HTMLExporter(
+        template_name="lab", mathjax_url="", require_js_url="", embed_images=True, exclude_input=hide_code
+    )
     body, _ = exporter.from_notebook_node(nb)
     body = _REMOTE_SCRIPT.sub("", _REMOTE_TAG.sub("", body))
     write_text_atomic(out, body)
     pm = nb.metadata.get("papermill", {})
     params = pm.get("parameters") or {}
-    errors = any(o.get("output_type") == "error" for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    errors = any(
+        o.get("output_type") == "error" for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+    )
     status = "failed" if (pm.get("exception") or errors) else "ok"
-    return NotebookInfo(name, _title(nb, name), out.name, stage, pm.get("duration"), pm.get("start_time"),
-                        pm.get("end_time"), params.get("profile"), status)
+    return NotebookInfo(
+        name,
+        _title(nb, name),
+        out.name,
+        stage,
+        pm.get("duration"),
+        pm.get("start_time"),
+        pm.get("end_time"),
+        params.get("profile"),
+        status,
+    )
 
 
 def notebook_stages(dvc_file: Path = PROJECT_ROOT / "dvc.yaml") -> dict[str, str]:
@@ -192,27 +221,30 @@ def _rows_html(rows: Sequence[Row], allowed: Mapping[str, str]) -> str:
         cls = {"yes": "yes", "no": "no", "n/a": "na", "missing": "missing", "not run": "not-run"}[r.agrees]
         if r.agrees == "no" and r.ref.id in allowed:
             cells[7] = f"no (known: {allowed[r.ref.id]})"
-        tds = "".join(f"<td class=\"agree\">{_e(c)}</td>" if i == 7 else f"<td>{_e(c)}</td>" for i, c in enumerate(cells))
-        body.append(f"<tr class=\"{cls}\" data-id=\"{_e(r.ref.id)}\">{tds}</tr>")
-    return (f"<table id=\"summary-table\"><thead><tr>{head}</tr></thead><tbody>\n" + "\n".join(body)
-            + "\n</tbody></table>")
+        tds = "".join(f'<td class="agree">{_e(c)}</td>' if i == 7 else f"<td>{_e(c)}</td>" for i, c in enumerate(cells))
+        body.append(f'<tr class="{cls}" data-id="{_e(r.ref.id)}">{tds}</tr>')
+    return f'<table id="summary-table"><thead><tr>{head}</tr></thead><tbody>\n' + "\n".join(body) + "\n</tbody></table>"
 
 
 def _chapter_counts_html(rows: Sequence[Row]) -> str:
     chapters: dict[int, list[Row]] = {}
     for r in rows:
         chapters.setdefault(r.ref.chapter, []).append(r)
-    head = "<tr><th>chapter</th><th>values</th><th>agree</th><th>differ</th><th>not compared</th><th>missing</th>" \
-           "<th>not run</th><th>data source</th><th>profile</th></tr>"
+    head = (
+        "<tr><th>chapter</th><th>values</th><th>agree</th><th>differ</th><th>not compared</th><th>missing</th>"
+        "<th>not run</th><th>data source</th><th>profile</th></tr>"
+    )
     body = []
     for ch, rs in sorted(chapters.items()):
         c = counts(rs)
         src = ", ".join(sorted({r.data_source for r in rs if r.data_source != "-"})) or "-"
         prof = ", ".join(sorted({r.profile for r in rs if r.profile != "-"})) or "-"
-        body.append(f"<tr><td>{ch}</td><td>{c['n_values']}</td><td>{c['n_agree']}</td><td>{c['n_disagree']}</td>"
-                    f"<td>{c['n_not_applicable']}</td><td>{c['n_missing']}</td><td>{c['n_not_run']}</td>"
-                    f"<td>{_e(src)}</td><td>{_e(prof)}</td></tr>")
-    return f"<table id=\"chapter-table\"><thead>{head}</thead><tbody>{''.join(body)}</tbody></table>"
+        body.append(
+            f"<tr><td>{ch}</td><td>{c['n_values']}</td><td>{c['n_agree']}</td><td>{c['n_disagree']}</td>"
+            f"<td>{c['n_not_applicable']}</td><td>{c['n_missing']}</td><td>{c['n_not_run']}</td>"
+            f"<td>{_e(src)}</td><td>{_e(prof)}</td></tr>"
+        )
+    return f'<table id="chapter-table"><thead>{head}</thead><tbody>{"".join(body)}</tbody></table>'
 
 
 def copy_figures(figures_dir: Path, dest: Path) -> list[tuple[str, str]]:
@@ -241,11 +273,21 @@ def _provenance(results_dir: Path) -> dict[str, dict]:
     return out
 
 
-def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, results_dir: Path, profile: str,
-                 packages: Sequence[str], git_revision: str | None, allowed: Mapping[str, str] | None = None,
-                 hide_code: bool = False, thumb_width_px: int = 360,
-                 nondeterministic: Mapping[str, str] | None = None,
-                 dvc_file: Path = PROJECT_ROOT / "dvc.yaml") -> Path:
+def build_report(
+    rows: Sequence[Row],
+    *,
+    reports_dir: Path,
+    figures_dir: Path,
+    results_dir: Path,
+    profile: str,
+    packages: Sequence[str],
+    git_revision: str | None,
+    allowed: Mapping[str, str] | None = None,
+    hide_code: bool = False,
+    thumb_width_px: int = 360,
+    nondeterministic: Mapping[str, str] | None = None,
+    dvc_file: Path = PROJECT_ROOT / "dvc.yaml",
+) -> Path:
     """Write ``reports/index.html`` and ``reports/html/`` (rebuilt whole, then swapped in).
 
     Parameters
@@ -280,8 +322,11 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
     tmp = Path(tempfile.mkdtemp(prefix=".html.", dir=reports_dir))
     tmp.chmod(0o755)  # mkdtemp makes it private; the report is for everyone
     try:
-        notebooks = [render_notebook(p, tmp / f"{p.stem}.html", name=p.stem, stage=stages.get(p.stem), hide_code=hide_code)
-                     for p in sorted(reports_dir.glob("*.ipynb")) if not p.name.startswith(".")]
+        notebooks = [
+            render_notebook(p, tmp / f"{p.stem}.html", name=p.stem, stage=stages.get(p.stem), hide_code=hide_code)
+            for p in sorted(reports_dir.glob("*.ipynb"))
+            if not p.name.startswith(".")
+        ]
         figures = copy_figures(figures_dir, tmp / "figures")
         (tmp / "report.css").write_text(_CSS.replace("__W__", str(int(thumb_width_px))), encoding="utf-8")
         final = reports_dir / "html"
@@ -297,30 +342,52 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
     labels = [r.data_source for r in rows if r.data_source != "-"] + [p.get("data_source") or "" for p in prov.values()]
     sources = sorted({part.strip() for label in labels for part in re.split(r" \+ |; ", label) if part.strip()})
     nb_rows = "".join(
-        f"<tr><td><a href=\"html/{_e(n.html)}\">{_e(n.title)}</a></td><td>{_e(n.name)}.ipynb</td><td>{_e(n.stage or '-')}</td>"
+        f'<tr><td><a href="html/{_e(n.html)}">{_e(n.title)}</a></td><td>{_e(n.name)}.ipynb</td><td>{_e(n.stage or "-")}</td>'
         f"<td>{_e(n.profile or '-')}</td><td>{'-' if n.duration_s is None else f'{n.duration_s:.1f}'}</td>"
-        f"<td>{_e(n.start or '-')}</td><td>{_e(n.status)}</td></tr>" for n in notebooks)
+        f"<td>{_e(n.start or '-')}</td><td>{_e(n.status)}</td></tr>"
+        for n in notebooks
+    )
     total = sum(n.duration_s or 0.0 for n in notebooks)
     by_chapter: dict[str, list[str]] = {}
     for chapter, rel in figures:
         by_chapter.setdefault(chapter or "other", []).append(rel)
-    gallery = "".join(
-        f"<h3>{_e(ch)}</h3><div class=\"gallery\">" + "".join(
-            f"<figure><a href=\"html/figures/{_e(rel)}\"><img src=\"html/figures/{_e(rel)}\" alt=\"{_e(rel)}\"></a>"
-            f"<figcaption>{_e(rel)}</figcaption></figure>" for rel in rels) + "</div>"
-        for ch, rels in by_chapter.items()) or "<p>No figures yet.</p>"
-    params_html = "".join(
-        f"<details><summary>{_e(ch)}: profile {_e(p.get('profile', '-'))}, data source {_e(p.get('data_source', '-'))}, "
-        f"written {_e(p.get('written_utc', '-'))}, git {_e(p.get('git_revision', '-'))}</summary>"
-        f"<pre>{_e(json.dumps(p.get('parameters', {}), indent=2, sort_keys=True))}</pre></details>"
-        for ch, p in prov.items()) or "<p>No chapter has written provenance yet.</p>"
+    gallery = (
+        "".join(
+            f'<h3>{_e(ch)}</h3><div class="gallery">'
+            + "".join(
+                f'<figure><a href="html/figures/{_e(rel)}"><img src="html/figures/{_e(rel)}" alt="{_e(rel)}"></a>'
+                f"<figcaption>{_e(rel)}</figcaption></figure>"
+                for rel in rels
+            )
+            + "</div>"
+            for ch, rels in by_chapter.items()
+        )
+        or "<p>No figures yet.</p>"
+    )
+    params_html = (
+        "".join(
+            f"<details><summary>{_e(ch)}: profile {_e(p.get('profile', '-'))}, data source {_e(p.get('data_source', '-'))}, "
+            f"written {_e(p.get('written_utc', '-'))}, git {_e(p.get('git_revision', '-'))}</summary>"
+            f"<pre>{_e(json.dumps(p.get('parameters', {}), indent=2, sort_keys=True))}</pre></details>"
+            for ch, p in prov.items()
+        )
+        or "<p>No chapter has written provenance yet.</p>"
+    )
     profiles_seen = sorted({p.get("profile") for p in prov.values() if p.get("profile")})
-    mixed = (f"<p><strong>Warning:</strong> chapters ran on different profiles: {_e(', '.join(profiles_seen))}.</p>"
-             if len(profiles_seen) > 1 else "")
-    nd_rows = "".join(f"<tr><td><code>{_e(k)}</code></td><td>{_e(v)}</td></tr>" for k, v in (nondeterministic or {}).items())
-    determinism = (f"<table id=\"nondeterministic-table\"><thead><tr><th>metrics (chapter.key)</th><th>why they differ "
-                   f"between runs</th></tr></thead><tbody>{nd_rows}</tbody></table>" if nd_rows else
-                   "<p>No metric is listed as nondeterministic.</p>")
+    mixed = (
+        f"<p><strong>Warning:</strong> chapters ran on different profiles: {_e(', '.join(profiles_seen))}.</p>"
+        if len(profiles_seen) > 1
+        else ""
+    )
+    nd_rows = "".join(
+        f"<tr><td><code>{_e(k)}</code></td><td>{_e(v)}</td></tr>" for k, v in (nondeterministic or {}).items()
+    )
+    determinism = (
+        f'<table id="nondeterministic-table"><thead><tr><th>metrics (chapter.key)</th><th>why they differ '
+        f"between runs</th></tr></thead><tbody>{nd_rows}</tbody></table>"
+        if nd_rows
+        else "<p>No metric is listed as nondeterministic.</p>"
+    )
     versions = software_versions(packages)
     ver_html = "".join(f"<tr><td>{_e(k)}</td><td>{_e(v)}</td></tr>" for k, v in versions.items())
     built = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
@@ -330,12 +397,12 @@ def build_report(rows: Sequence[Row], *, reports_dir: Path, figures_dir: Path, r
 <link rel="stylesheet" href="html/report.css"></head>
 <body>
 <h1>Powered lower-limb prosthesis control: the reproducible study</h1>
-<p class="small">Profile <strong id="profile">{_e(profile)}</strong> &middot; data source: <span id="data-source">{_e('; '.join(sources) or 'none yet')}</span>
-&middot; git revision <code id="git-revision">{_e(git_revision or 'unknown')}</code> &middot; built {_e(built)} UTC</p>
+<p class="small">Profile <strong id="profile">{_e(profile)}</strong> &middot; data source: <span id="data-source">{_e("; ".join(sources) or "none yet")}</span>
+&middot; git revision <code id="git-revision">{_e(git_revision or "unknown")}</code> &middot; built {_e(built)} UTC</p>
 {mixed}
 <h2 id="summary">Dissertation vs this run</h2>
-<p>{c['n_values']} reported values: {c['n_agree']} agree, {c['n_disagree']} differ, {c['n_not_applicable']} not compared,
-{c['n_missing']} missing, {c['n_not_run']} not run. The dissertation's values and the rule for each are in
+<p>{c["n_values"]} reported values: {c["n_agree"]} agree, {c["n_disagree"]} differ, {c["n_not_applicable"]} not compared,
+{c["n_missing"]} missing, {c["n_not_run"]} not run. The dissertation's values and the rule for each are in
 <code>analysis/reference/dissertation_values.yaml</code>; this run's values are read from <code>results/*/metrics.json</code>
 (also as <code>reports/summary.md</code>).</p>
 {_chapter_counts_html(rows)}

@@ -224,7 +224,10 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
         if kind == "within_abs":
             ok, detail = abs(diff) <= tol, f"|diff| = {abs(diff):.3g} vs tolerance {tol:g}"
         elif kind == "within_rel":
-            ok, detail = abs(diff) <= tol * abs(target), f"|diff| = {abs(diff):.3g} vs {tol:g} x |ref| = {tol * abs(target):.3g}"
+            ok, detail = (
+                abs(diff) <= tol * abs(target),
+                f"|diff| = {abs(diff):.3g} vs {tol:g} x |ref| = {tol * abs(target):.3g}",
+            )
         elif kind == "within_sd":
             k = rule.k or 2.0
             ok, detail = abs(diff) <= k * ref.sd, f"|diff| = {abs(diff):.3g} vs {k:g} SD = {k * ref.sd:.3g}"
@@ -257,9 +260,13 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
         diff = a - b
         if kind == "difference":
             ok = abs(diff - target) <= tol
-            return Verdict("yes" if ok else "no", diff, fmt(diff, unit), f"difference {diff:.3g} vs {target:g} +/- {tol:g}")
+            return Verdict(
+                "yes" if ok else "no", diff, fmt(diff, unit), f"difference {diff:.3g} vs {target:g} +/- {tol:g}"
+            )
         ok = abs(diff) <= tol
-        return Verdict("yes" if ok else "no", diff, f"diff {diff:+.3g}", f"|{a:.4g} - {b:.4g}| = {abs(diff):.3g} vs {tol:g}")
+        return Verdict(
+            "yes" if ok else "no", diff, f"diff {diff:+.3g}", f"|{a:.4g} - {b:.4g}| = {abs(diff):.3g} vs {tol:g}"
+        )
 
     if kind == "equivalent":
         found, path = _raw(ref, metrics)
@@ -281,8 +288,12 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
         pairs = _ordered_numbers(found[0][1], ref.metric.field)
         (n0, v0), (n1, v1) = pairs[0], pairs[-1]
         ok = v1 < v0
-        return Verdict("yes" if ok else "no", v1 - v0, f"{v0:.3g} (n={n0:g}) -> {v1:.3g} (n={n1:g})",
-                       "decreases" if ok else "does not decrease")
+        return Verdict(
+            "yes" if ok else "no",
+            v1 - v0,
+            f"{v0:.3g} (n={n0:g}) -> {v1:.3g} (n={n1:g})",
+            "decreases" if ok else "does not decrease",
+        )
 
     if kind == "argmax_equals":
         found, path = _raw(ref, metrics)
@@ -301,8 +312,12 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
         gaps = [abs(a - b) for a, b in zip(run, want, strict=True)]
         ok = all(g <= tol for g in gaps)  # False where a class is absent (NaN)
         text = "recall " + " / ".join(f"{r:.0f}" for r in run) + " %"
-        return Verdict("yes" if ok else "no", None, text,
-                       "dissertation's recall " + " / ".join(f"{r:.0f}" for r in want) + f" %, tolerance {tol:g}")
+        return Verdict(
+            "yes" if ok else "no",
+            None,
+            text,
+            "dissertation's recall " + " / ".join(f"{r:.0f}" for r in want) + f" %, tolerance {tol:g}",
+        )
 
     raise ValueError(f"{ref.id}: unknown rule kind {kind!r}")
 
@@ -316,8 +331,9 @@ def evaluate(ref: ReferenceValue, chapter: ChapterResult | None) -> Verdict:
     if chapter.status != "run":
         return Verdict("missing", None, "unreadable", chapter.error or "unreadable metrics")
     if ref.profiles and chapter.profile not in ref.profiles:
-        return Verdict("n/a", None, "-", f"compared on the {'/'.join(ref.profiles)} profile only "
-                                          f"(this run: {chapter.profile})")
+        return Verdict(
+            "n/a", None, "-", f"compared on the {'/'.join(ref.profiles)} profile only (this run: {chapter.profile})"
+        )
     try:
         return _apply(ref, chapter.metrics)
     except _Skipped as exc:

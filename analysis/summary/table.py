@@ -25,8 +25,17 @@ from ..reference import ReferenceValue, load_reference_values
 from .metrics import ChapterResult, read_chapter
 from .rules import Verdict, evaluate
 
-COLUMNS: tuple[str, ...] = ("id", "quantity", "where", "dissertation", "this run", "data source", "profile",
-                            "agrees?", "rule")
+COLUMNS: tuple[str, ...] = (
+    "id",
+    "quantity",
+    "where",
+    "dissertation",
+    "this run",
+    "data source",
+    "profile",
+    "agrees?",
+    "rule",
+)
 
 
 @dataclass(frozen=True)
@@ -47,8 +56,17 @@ class Row:
         rule = f"{self.ref.rule.kind}: {self.ref.rule.why}"
         if self.verdict.detail and self.verdict.agrees in ("yes", "no", "missing"):
             rule += f" [{self.verdict.detail}]"
-        return (self.ref.id, self.ref.quantity, self.ref.where.label(), self.ref.display_value(),
-                self.verdict.run_text, self.data_source, self.profile, self.verdict.agrees, rule)
+        return (
+            self.ref.id,
+            self.ref.quantity,
+            self.ref.where.label(),
+            self.ref.display_value(),
+            self.verdict.run_text,
+            self.data_source,
+            self.profile,
+            self.verdict.agrees,
+            rule,
+        )
 
 
 def chapters_of(values: Sequence[ReferenceValue]) -> list[str]:
@@ -90,8 +108,14 @@ def build_rows(values: Sequence[ReferenceValue] | None = None, *, results_dir: P
 def counts(rows: Sequence[Row]) -> dict[str, int]:
     """How many rows agree, disagree, are not applicable, missing or not run."""
     c = Counter(r.agrees for r in rows)
-    return {"n_values": len(rows), "n_agree": c["yes"], "n_disagree": c["no"], "n_not_applicable": c["n/a"],
-            "n_missing": c["missing"], "n_not_run": c["not run"]}
+    return {
+        "n_values": len(rows),
+        "n_agree": c["yes"],
+        "n_disagree": c["no"],
+        "n_not_applicable": c["n/a"],
+        "n_missing": c["missing"],
+        "n_not_run": c["not run"],
+    }
 
 
 def check_allowed(allowed: Mapping[str, str], values: Sequence[ReferenceValue]) -> None:
@@ -147,8 +171,11 @@ def to_markdown(rows: Sequence[Row], *, allowed: Mapping[str, str] | None = None
     """
     allowed = allowed or {}
     c = counts(rows)
-    lines = [f"{c['n_values']} reported values: {c['n_agree']} agree, {c['n_disagree']} differ, "
-             f"{c['n_not_applicable']} not compared, {c['n_missing']} missing, {c['n_not_run']} not run.", ""]
+    lines = [
+        f"{c['n_values']} reported values: {c['n_agree']} agree, {c['n_disagree']} differ, "
+        f"{c['n_not_applicable']} not compared, {c['n_missing']} missing, {c['n_not_run']} not run.",
+        "",
+    ]
     lines.append("| " + " | ".join(COLUMNS) + " |")
     lines.append("|" + "---|" * len(COLUMNS))
     for r in rows:
@@ -161,5 +188,8 @@ def to_markdown(rows: Sequence[Row], *, allowed: Mapping[str, str] | None = None
 
 def metrics_of(rows: Sequence[Row]) -> dict:
     """The summary's own metrics: the counts and each value's agreement (deterministic: no times)."""
-    return {**counts(rows), "agreement": {r.ref.id: r.agrees for r in rows},
-            "this_run": {r.ref.id: r.verdict.run_value for r in rows if r.verdict.run_value is not None}}
+    return {
+        **counts(rows),
+        "agreement": {r.ref.id: r.agrees for r in rows},
+        "this_run": {r.ref.id: r.verdict.run_value for r in rows if r.verdict.run_value is not None},
+    }

@@ -64,9 +64,11 @@ def main(argv: list[str] | None = None) -> int:
     course = write_course(p.course, p.seed, root, n_jobs=p.n_jobs)
     dt = time.perf_counter() - t0
     minutes = manifest["duration_s"].sum() / 60.0
-    print(f"{len(manifest)} trials, {minutes:.1f} min of kinematics in {dt:.1f} s "
-          f"({minutes * 60 / dt:.0f}x real time with {p.n_jobs} process(es)) and {len(course)} course trials "
-          f"-> {paths.relative_to_root(root)}")
+    print(
+        f"{len(manifest)} trials, {minutes:.1f} min of kinematics in {dt:.1f} s "
+        f"({minutes * 60 / dt:.0f}x real time with {p.n_jobs} process(es)) and {len(course)} course trials "
+        f"-> {paths.relative_to_root(root)}"
+    )
     return 0
 
 

@@ -71,6 +71,15 @@ def rom_check(qc_ranges: pd.DataFrame) -> pd.DataFrame:
         name = next(k for k, v in _JOINTS.items() if v == joint)
         target = DISSERTATION_ROM_DEG[group][name]
         rom = float(sub["range_deg"].median())
-        rows.append({"group": group, "joint": name, "n_recordings": len(sub), "rom_deg": rom, "dissertation_deg": target,
-                     "ratio": rom / target, "within_tolerance": abs(rom / target - 1) <= ROM_TOLERANCE})
+        rows.append(
+            {
+                "group": group,
+                "joint": name,
+                "n_recordings": len(sub),
+                "rom_deg": rom,
+                "dissertation_deg": target,
+                "ratio": rom / target,
+                "within_tolerance": abs(rom / target - 1) <= ROM_TOLERANCE,
+            }
+        )
     return pd.DataFrame(rows)

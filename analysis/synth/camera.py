@@ -56,8 +56,19 @@ __all__ = [
 # primitive kinds (per-pixel ids from render(..., return_ids=True)); 0 = nothing hit
 NONE, FLOOR, CEILING, WALL, DOOR, TREAD, RISER, LANDING, HANDRAIL, FURNITURE, CONE, EQUIPMENT, STAIR_SIDE = range(13)
 KIND_NAMES: tuple[str, ...] = (
-    "none", "floor", "ceiling", "wall", "door", "tread", "riser", "landing", "handrail", "furniture", "cone",
-    "equipment", "stair_side",
+    "none",
+    "floor",
+    "ceiling",
+    "wall",
+    "door",
+    "tread",
+    "riser",
+    "landing",
+    "handrail",
+    "furniture",
+    "cone",
+    "equipment",
+    "stair_side",
 )
 STAIR_PRIMITIVE_KINDS: tuple[int, ...] = (TREAD, RISER)
 
@@ -69,16 +80,25 @@ MAX_DISTANCE_M = 15.0
 # texture ids
 TX_PLAIN, TX_TILES, TX_TERRAZZO, TX_CARPET, TX_CONCRETE, TX_TIMBER, TX_STUDS, TX_WALL, TX_CEILING = range(9)
 _MATERIAL_TEXTURE = {
-    "vinyl": TX_TILES, "terrazzo": TX_TERRAZZO, "carpet_tiles": TX_CARPET, "concrete": TX_CONCRETE,
-    "timber": TX_TIMBER, "rubber": TX_STUDS, "rubber_on_steel": TX_STUDS,
+    "vinyl": TX_TILES,
+    "terrazzo": TX_TERRAZZO,
+    "carpet_tiles": TX_CARPET,
+    "concrete": TX_CONCRETE,
+    "timber": TX_TIMBER,
+    "rubber": TX_STUDS,
+    "rubber_on_steel": TX_STUDS,
 }
 #: stair material -> multiplicative tint of the building's floor colour (same palette family as the floors)
 _STAIR_TINT = {
-    "concrete": (1.04, 1.02, 0.98), "terrazzo": (1.03, 1.02, 1.00), "timber": (1.18, 1.02, 0.82),
+    "concrete": (1.04, 1.02, 0.98),
+    "terrazzo": (1.03, 1.02, 1.00),
+    "timber": (1.18, 1.02, 0.82),
     "rubber_on_steel": (1.10, 1.10, 1.12),
 }
 _HANDRAIL_RGB = {
-    "painted_steel": (0.35, 0.38, 0.42), "oak": (0.55, 0.38, 0.22), "stainless_glass": (0.70, 0.72, 0.74),
+    "painted_steel": (0.35, 0.38, 0.42),
+    "oak": (0.55, 0.38, 0.22),
+    "stainless_glass": (0.70, 0.72, 0.74),
     "galvanised_steel": (0.60, 0.62, 0.62),
 }
 #: lighting -> (rgb tint, level, ambient fraction, light elevation deg)
@@ -89,9 +109,14 @@ _LIGHTING = {
     "cold_led": ((0.92, 0.98, 1.06), 0.85, 0.40, 55.0),
 }
 _DEFAULT_STYLE = {
-    "wall_rgb": [0.85, 0.85, 0.82], "floor_material": "vinyl", "floor_rgb": [0.55, 0.55, 0.55],
-    "stair_material": "concrete", "nosing_rgb": [0.2, 0.2, 0.2], "handrail_material": "painted_steel",
-    "door_rgb": [0.45, 0.30, 0.20], "lighting": "fluorescent",
+    "wall_rgb": [0.85, 0.85, 0.82],
+    "floor_material": "vinyl",
+    "floor_rgb": [0.55, 0.55, 0.55],
+    "stair_material": "concrete",
+    "nosing_rgb": [0.2, 0.2, 0.2],
+    "handrail_material": "painted_steel",
+    "door_rgb": [0.45, 0.30, 0.20],
+    "lighting": "fluorescent",
 }
 
 
@@ -191,8 +216,15 @@ def camera_poses(
         ang = np.zeros(ft.size)
     return pd.DataFrame(
         {
-            "x_m": cx, "y_m": cy, "z_m": cz, "yaw_rad": yaw, "pitch_rad": pitch, "roll_rad": roll,
-            "floor_z_m": zf, "speed_m_s": speed, "look_distance_m": drop / np.tan(np.radians(pitch_deg)),
+            "x_m": cx,
+            "y_m": cy,
+            "z_m": cz,
+            "yaw_rad": yaw,
+            "pitch_rad": pitch,
+            "roll_rad": roll,
+            "floor_z_m": zf,
+            "speed_m_s": speed,
+            "look_distance_m": drop / np.tan(np.radians(pitch_deg)),
             "angular_speed_rad_s": ang,
         },
         index=pd.Index(ft, name=TIME_INDEX),
@@ -237,10 +269,12 @@ class Primitives:
         g12 = (self.e1 * self.e2).sum(1)
         g22 = (self.e2 * self.e2).sum(1)
         det = g11 * g22 - g12 * g12
-        self.a1 = ((g22 / det)[:, None] * self.e1 - (g12 / det)[:, None] * self.e2)
-        self.a2 = ((g11 / det)[:, None] * self.e2 - (g12 / det)[:, None] * self.e1)
+        self.a1 = (g22 / det)[:, None] * self.e1 - (g12 / det)[:, None] * self.e2
+        self.a2 = (g11 / det)[:, None] * self.e2 - (g12 / det)[:, None] * self.e1
         self.center = self.origin + 0.5 * (self.e1 + self.e2)
-        self.radius = 0.5 * np.maximum(np.linalg.norm(self.e1 + self.e2, axis=1), np.linalg.norm(self.e1 - self.e2, axis=1))
+        self.radius = 0.5 * np.maximum(
+            np.linalg.norm(self.e1 + self.e2, axis=1), np.linalg.norm(self.e1 - self.e2, axis=1)
+        )
         # texture axes: horizontal surfaces use world x, y; others the horizontal direction in the plane and z
         horiz = np.abs(self.normal[:, 2]) > 0.9
         t = np.where(horiz[:, None], np.array([1.0, 0.0, 0.0]), np.cross([0.0, 0.0, 1.0], self.normal))
@@ -248,7 +282,20 @@ class Primitives:
         self.tex_s = np.where(horiz[:, None], t, t)
         self.tex_r = np.where(horiz[:, None], np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]))
         self.length1 = np.linalg.norm(self.e2, axis=1)  # metric length of v (for bands)
-        for name in ("origin", "e1", "e2", "normal", "a1", "a2", "center", "radius", "tex_s", "tex_r", "rgb", "band_rgb"):
+        for name in (
+            "origin",
+            "e1",
+            "e2",
+            "normal",
+            "a1",
+            "a2",
+            "center",
+            "radius",
+            "tex_s",
+            "tex_r",
+            "rgb",
+            "band_rgb",
+        ):
             setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float32))
 
     def __len__(self) -> int:
@@ -286,9 +333,13 @@ class _Builder:
             self.quad([0, 0, -100.0], [1e-3, 0, 0], [0, 1e-3, 0], NONE, (0, 0, 0))  # a placeholder nobody sees
         cols = list(zip(*self.rows, strict=True))
         return Primitives(
-            origin=np.array(cols[0]), e1=np.array(cols[1]), e2=np.array(cols[2]),
-            kind=np.array(cols[3], dtype=np.int16), rgb=np.clip(np.array(cols[4]), 0, 1),
-            texture=np.array(cols[5], dtype=np.int16), band=np.array(cols[6], dtype=np.float32),
+            origin=np.array(cols[0]),
+            e1=np.array(cols[1]),
+            e2=np.array(cols[2]),
+            kind=np.array(cols[3], dtype=np.int16),
+            rgb=np.clip(np.array(cols[4]), 0, 1),
+            texture=np.array(cols[5], dtype=np.int16),
+            band=np.array(cols[6], dtype=np.float32),
             band_rgb=np.array(cols[7], dtype=float),
         )
 
@@ -336,13 +387,18 @@ def building_look(scene: Mapping, building_style: Mapping | None = None, seed: i
     az = rng.uniform(0, 2 * np.pi)
     el = math.radians(elev + rng.uniform(-10, 10))
     return {
-        "floor_rgb": floor, "floor_tex": _MATERIAL_TEXTURE.get(style["floor_material"], TX_PLAIN),
-        "stair_rgb": jit(stair), "stair_tex": _MATERIAL_TEXTURE.get(style["stair_material"], TX_CONCRETE),
-        "wall_rgb": jit(style["wall_rgb"], 0.03), "door_rgb": jit(style["door_rgb"]),
-        "nosing_rgb": jit(style["nosing_rgb"]), "ceiling_rgb": jit([0.86, 0.86, 0.84], 0.03),
+        "floor_rgb": floor,
+        "floor_tex": _MATERIAL_TEXTURE.get(style["floor_material"], TX_PLAIN),
+        "stair_rgb": jit(stair),
+        "stair_tex": _MATERIAL_TEXTURE.get(style["stair_material"], TX_CONCRETE),
+        "wall_rgb": jit(style["wall_rgb"], 0.03),
+        "door_rgb": jit(style["door_rgb"]),
+        "nosing_rgb": jit(style["nosing_rgb"]),
+        "ceiling_rgb": jit([0.86, 0.86, 0.84], 0.03),
         "handrail_rgb": jit(_HANDRAIL_RGB.get(style["handrail_material"], (0.5, 0.5, 0.5))),
         "tint": np.asarray(tint) * rng.uniform(0.97, 1.03, 3),
-        "level": 0.85 * level * rng.uniform(0.85, 1.15), "ambient": ambient,
+        "level": 0.85 * level * rng.uniform(0.85, 1.15),
+        "ambient": ambient,
         "light_dir": np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)]),
         "fog_m": rng.uniform(14.0, 22.0),
     }
@@ -373,7 +429,9 @@ def scene_primitives(scene: Mapping, look: Mapping, open_doors: set[str] | froze
         belt = "belt" in str(f.get("label", ""))
         rgb = (0.08, 0.08, 0.09) if belt else look["floor_rgb"]
         for x0, y0, x1, y1 in _rectangles(f["polygon"]):
-            b.quad([x0, y0, f["z"]], [x1 - x0, 0, 0], [0, y1 - y0, 0], FLOOR, rgb, TX_PLAIN if belt else look["floor_tex"])
+            b.quad(
+                [x0, y0, f["z"]], [x1 - x0, 0, 0], [0, y1 - y0, 0], FLOOR, rgb, TX_PLAIN if belt else look["floor_tex"]
+            )
     for f in scene["ceilings"]:
         for x0, y0, x1, y1 in _rectangles(f["polygon"]):
             b.quad([x0, y0, f["z"]], [x1 - x0, 0, 0], [0, y1 - y0, 0], CEILING, look["ceiling_rgb"], TX_CEILING)
@@ -429,13 +487,29 @@ def scene_primitives(scene: Mapping, look: Mapping, open_doors: set[str] | froze
         nz = float(fl["nosing_m"])
         for st in flight_steps(fl):
             face = np.asarray(st["riser_face"], float)  # bl, br, tr, tl
-            b.quad(face[0], face[1] - face[0], face[3] - face[0], RISER, look["stair_rgb"], look["stair_tex"],
-                   band=(max(0.0, 1.0 - 0.025 / r), 1.0), band_rgb=0.45 * look["stair_rgb"])
+            b.quad(
+                face[0],
+                face[1] - face[0],
+                face[3] - face[0],
+                RISER,
+                look["stair_rgb"],
+                look["stair_tex"],
+                band=(max(0.0, 1.0 - 0.025 / r), 1.0),
+                band_rgb=0.45 * look["stair_rgb"],
+            )
             if st["tread"] is not None:
                 tr = np.asarray(st["tread"], float)  # nosing-left, nosing-right, back-right, back-left
                 depth = float(np.linalg.norm(tr[3] - tr[0]))
-                b.quad(tr[0], tr[1] - tr[0], tr[3] - tr[0], TREAD, look["stair_rgb"], look["stair_tex"],
-                       band=(0.0, min(1.0, (0.035 + nz) / depth)), band_rgb=look["nosing_rgb"])
+                b.quad(
+                    tr[0],
+                    tr[1] - tr[0],
+                    tr[3] - tr[0],
+                    TREAD,
+                    look["stair_rgb"],
+                    look["stair_tex"],
+                    band=(0.0, min(1.0, (0.035 + nz) / depth)),
+                    band_rgb=look["nosing_rgb"],
+                )
         # stringers on both sides and the soffit under the flight
         s0 = np.asarray(fl["start"], float)
         dvec = np.asarray(fl["direction"], float)
@@ -503,7 +577,9 @@ def scene_primitives(scene: Mapping, look: Mapping, open_doors: set[str] | froze
             for sgn in (1, -1):
                 a0 = p[:2] + sgn * lf
                 b.vertical(a0, a0 + f, p[2] + rail - 0.04, p[2] + rail, EQUIPMENT, (0.55, 0.55, 0.58))
-            b.vertical(p[:2] + f - lf, p[:2] + f + lf, p[2] + rail - 0.1, p[2] + rail + 0.25, EQUIPMENT, (0.2, 0.2, 0.22))
+            b.vertical(
+                p[:2] + f - lf, p[:2] + f + lf, p[2] + rail - 0.1, p[2] + rail + 0.25, EQUIPMENT, (0.2, 0.2, 0.22)
+            )
         elif eq.get("type") == "whiteboard":
             p = np.asarray(eq["position"], float)
             nrm = np.asarray(eq.get("facing", [0.0, 1.0]), float)
@@ -526,8 +602,15 @@ class _Caster:
     behind the camera); the rays of a tile are tested against the remaining primitives, all at once.
     """
 
-    def __init__(self, prims: Primitives, width: int, height: int, fov_deg: float, max_distance_m: float,
-                 tile: tuple[int, int] = (40, 30)):
+    def __init__(
+        self,
+        prims: Primitives,
+        width: int,
+        height: int,
+        fov_deg: float,
+        max_distance_m: float,
+        tile: tuple[int, int] = (40, 30),
+    ):
         self.p = prims
         self.w, self.h = int(width), int(height)
         self.max_d = float(max_distance_m)
@@ -556,8 +639,9 @@ class _Caster:
                 pl.append([1.0, 0.0, 0.0])
                 planes.append(pl)
         self.planes_cam = np.asarray(planes, dtype=float)  # (T, 5, 3) inward normals through the centre
-        corners = np.stack([prims.origin, prims.origin + prims.e1, prims.origin + prims.e2,
-                            prims.origin + prims.e1 + prims.e2], axis=1)
+        corners = np.stack(
+            [prims.origin, prims.origin + prims.e1, prims.origin + prims.e2, prims.origin + prims.e1 + prims.e2], axis=1
+        )
         self.corners = corners.astype(np.float32)  # (P, 4, 3)
 
     def tile_lists(self, origin: np.ndarray, rot: np.ndarray) -> list[np.ndarray]:
@@ -594,7 +678,7 @@ class _Caster:
                 # coplanar tie-break: higher kinds (landings, treads over floors) win by a relative hair
                 bias = (1.0 + 1e-5 * p.kind[idx].astype(np.float32)).astype(np.float32)
                 dd = np.einsum("nj,jk->nk", dirs[pix], m)
-                dn, d1, d2 = dd[:, :k], dd[:, k:2 * k], dd[:, 2 * k:]
+                dn, d1, d2 = dd[:, :k], dd[:, k : 2 * k], dd[:, 2 * k :]
                 t = np.divide(wn, dn)
                 u = d1 * t
                 u += wa1
@@ -662,7 +746,7 @@ def _texture(tex: np.ndarray, s: np.ndarray, r: np.ndarray) -> np.ndarray:
         elif tid == TX_STUDS:
             ds = np.mod(ss, 0.05) - 0.025
             dr = np.mod(rr, 0.05) - 0.025
-            stud = (ds * ds + dr * dr) < 0.009 ** 2
+            stud = (ds * ds + dr * dr) < 0.009**2
             val = 1 + 0.12 * stud + 0.04 * fn
         elif tid == TX_WALL:  # paint; the skirting is added in _shade from the height above the wall base
             val = 1 + 0.03 * fn + 0.02 * (_hash(np.floor(ss * 4), np.floor(rr * 4), 8) - 0.5)
@@ -677,8 +761,15 @@ def _texture(tex: np.ndarray, s: np.ndarray, r: np.ndarray) -> np.ndarray:
     return out
 
 
-def _shade(caster: _Caster, look: Mapping, origin: np.ndarray, best: np.ndarray, depth: np.ndarray,
-           dirs: np.ndarray, floor_z: float) -> np.ndarray:
+def _shade(
+    caster: _Caster,
+    look: Mapping,
+    origin: np.ndarray,
+    best: np.ndarray,
+    depth: np.ndarray,
+    dirs: np.ndarray,
+    floor_z: float,
+) -> np.ndarray:
     """Linear RGB (H*W, 3) float32 of the hits."""
     p = caster.p
     hit = best >= 0
@@ -850,6 +941,13 @@ def write_trial_video(
     poses = camera_poses(truth, height_m, kin_t, seed=seed)
     frames = render(route.scene, poses, width=width, height=height, fov_deg=fov_deg, seed=seed)
     folder = Path(folder)
-    write_pupil_recording(folder, frames, start_time_synced_s + video_t, start_time_system_s=start_time_system_s,
-                          start_time_synced_s=start_time_synced_s, fps_hint=fps, codec=codec)
+    write_pupil_recording(
+        folder,
+        frames,
+        start_time_synced_s + video_t,
+        start_time_system_s=start_time_system_s,
+        start_time_synced_s=start_time_synced_s,
+        fps_hint=fps,
+        codec=codec,
+    )
     return folder, float(start_offset_s)

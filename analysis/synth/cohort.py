@@ -94,15 +94,40 @@ def coordination_jobs(p, seed: int) -> list[TrialJob]:
             s_seed = _seed(seed, 1, k)
             if group == "champ":
                 for j, test in enumerate(CHAMP_TESTS):
-                    jobs.append(TrialJob("coordination", k, sid, test, "1", float(durations[i]) / 3, _seed(seed, 2, k, j),
-                                         s_seed, ("mvnx",)))
+                    jobs.append(
+                        TrialJob(
+                            "coordination",
+                            k,
+                            sid,
+                            test,
+                            "1",
+                            float(durations[i]) / 3,
+                            _seed(seed, 2, k, j),
+                            s_seed,
+                            ("mvnx",),
+                        )
+                    )
             else:
-                jobs.append(TrialJob("coordination", k, sid, group, "1", float(durations[i]), _seed(seed, 2, k, 0),
-                                     s_seed, ("mvnx",)))
+                jobs.append(
+                    TrialJob(
+                        "coordination", k, sid, group, "1", float(durations[i]), _seed(seed, 2, k, 0), s_seed, ("mvnx",)
+                    )
+                )
             k += 1
     if p.treadmill_minutes > 0:
-        jobs.append(TrialJob("coordination", k, "U001", "treadmill", "1", float(p.treadmill_minutes * 60.0),
-                             _seed(seed, 3, 0), _seed(seed, 1, k), ("mvnx",)))
+        jobs.append(
+            TrialJob(
+                "coordination",
+                k,
+                "U001",
+                "treadmill",
+                "1",
+                float(p.treadmill_minutes * 60.0),
+                _seed(seed, 3, 0),
+                _seed(seed, 1, k),
+                ("mvnx",),
+            )
+        )
     return jobs
 
 
@@ -114,8 +139,21 @@ def terrain_jobs(p, seed: int, generalisation_building: str) -> list[TrialJob]:
     for i in range(p.n_subjects):
         building = generalisation_building if (p.reserve_generalisation_subject and i == p.n_subjects - 1) else None
         video = (float(p.video_fps), int(p.video_width), int(p.video_height)) if p.video_fps > 0 else None
-        jobs.append(TrialJob("terrain", i, f"T{i + 1:02d}", "building_route", "1", float(durations[i]),
-                             _seed(seed, 5, i), _seed(seed, 6, i), tuple(p.formats), building, video))
+        jobs.append(
+            TrialJob(
+                "terrain",
+                i,
+                f"T{i + 1:02d}",
+                "building_route",
+                "1",
+                float(durations[i]),
+                _seed(seed, 5, i),
+                _seed(seed, 6, i),
+                tuple(p.formats),
+                building,
+                video,
+            )
+        )
     return jobs
 
 
@@ -158,8 +196,18 @@ def write_video(gen: GeneratedTrial, folder: Path, video: tuple[float, int, int]
         f.write("# timestamps [seconds]\n")
         f.writelines(f"{v!r}\n" for v in ts.tolist())
     with atomic_open(folder / SYNC_FILE, "w") as f:
-        json.dump({"camera_start_offset_s": float(offset), "kinematics_time_s": "video_time_s - camera_start_offset_s",
-                   "fps": fps, "width": width, "height": height}, f, indent=1, sort_keys=True)
+        json.dump(
+            {
+                "camera_start_offset_s": float(offset),
+                "kinematics_time_s": "video_time_s - camera_start_offset_s",
+                "fps": fps,
+                "width": width,
+                "height": height,
+            },
+            f,
+            indent=1,
+            sort_keys=True,
+        )
     return float(offset)
 
 
@@ -205,7 +253,10 @@ def run_job(job: TrialJob, root: str) -> dict:
     gen = generate(job.activity, job.duration_s, job.seed, subject, trial_id=job.trial_id, building=job.building)
     files = []
     for trial in (gen.hd, gen.realtime):
-        trial.metadata["subject_attributes"] = {"bodyHeight": f"{subject.height_m:.4f}", "armSpan": f"{subject.arm_span_m:.4f}"}
+        trial.metadata["subject_attributes"] = {
+            "bodyHeight": f"{subject.height_m:.4f}",
+            "armSpan": f"{subject.arm_span_m:.4f}",
+        }
         trial.metadata["original_filename"] = f"{_stem(job)}.mvn"
         trial.metadata["comment"] = f"synthetic cohort ({job.cohort}), variant {trial.metadata['variant']}"
     if "mvnx" in job.formats:
@@ -270,15 +321,20 @@ def run_course_job(job: dict, root: str, error_model: dict, laps: int) -> dict:
     from .course import error_statistics, simulate_course_trial, write_course_trial
 
     subject = sample_subject(job["subject_id"], job["subject_seed"])
-    trial = simulate_course_trial(job["speed"], job["map_laps"], job["seed"], subject, error_model=error_model,
-                                  laps=laps)
+    trial = simulate_course_trial(
+        job["speed"], job["map_laps"], job["seed"], subject, error_model=error_model, laps=laps
+    )
     stem = f"{job['subject_id']}_{job['speed']}_{job['map_laps']}laps_{job['trial']:02d}"
     folder = Path(root) / "course" / job["subject_id"]
     written = write_course_trial(trial, folder, stem)
     stats = error_statistics(trial)
-    return {**job, "stem": stem, "files": ";".join(p.relative_to(Path(root)).as_posix() for p in written.values()),
-            "duration_s": float(trial.truth.index[-1] - trial.truth.index[0]),
-            **{f"sim_{k}": v for k, v in stats.items() if isinstance(v, (int, float))}}
+    return {
+        **job,
+        "stem": stem,
+        "files": ";".join(p.relative_to(Path(root)).as_posix() for p in written.values()),
+        "duration_s": float(trial.truth.index[-1] - trial.truth.index[0]),
+        **{f"sim_{k}": v for k, v in stats.items() if isinstance(v, (int, float))},
+    }
 
 
 def write_course(p, seed: int, root: Path, *, n_jobs: int = 1) -> pd.DataFrame:
@@ -290,8 +346,9 @@ def write_course(p, seed: int, root: Path, *, n_jobs: int = 1) -> pd.DataFrame:
     args = ([str(root)] * len(jobs), [p.error_model] * len(jobs), [p.laps] * len(jobs))
     if n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:
-            rows = list(tqdm(ex.map(run_course_job, jobs, *args), total=len(jobs), desc="course", unit="trial",
-                             disable=None))
+            rows = list(
+                tqdm(ex.map(run_course_job, jobs, *args), total=len(jobs), desc="course", unit="trial", disable=None)
+            )
     else:
         rows = [run_course_job(j, str(root), p.error_model, p.laps) for j in tqdm(jobs, desc="course", disable=None)]
     manifest = pd.DataFrame(rows)

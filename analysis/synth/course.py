@@ -94,11 +94,11 @@ COURSE: dict[str, float] = {
     "riser_m": 0.175,
     "tread_m": 0.28,
     "n_steps": 4,
-    "stairs_up_x_m": 1.0,          # foot of the ascent on the north side
-    "stairs_down_x_m": 5.88,       # top of the descent on the north side
-    "ramp_start_x_m": 6.8,         # bottom of the ramp on the south side (walked westward)
+    "stairs_up_x_m": 1.0,  # foot of the ascent on the north side
+    "stairs_down_x_m": 5.88,  # top of the descent on the north side
+    "ramp_start_x_m": 6.8,  # bottom of the ramp on the south side (walked westward)
     "ramp_end_x_m": 4.0,
-    "single_step_x_m": 2.0,        # top edge of the single step on the south side
+    "single_step_x_m": 2.0,  # top edge of the single step on the south side
     "nosing_m": 0.025,
     "handrail_height_m": 0.9,
 }
@@ -134,22 +134,49 @@ def _loop_pieces() -> list[dict]:
     down = [[x_sd + i * t, Wd, zp - i * r] for i in range(n + 1)]
     x_step = c["single_step_x_m"]
     return [
-        {"kind": "walk", "terrain": "flat_corridor", "region": "W",
-         "path": [[0.0, 0.0, 0.0], [0.0, Wd, 0.0], [x_su, Wd, 0.0]]},
+        {
+            "kind": "walk",
+            "terrain": "flat_corridor",
+            "region": "W",
+            "path": [[0.0, 0.0, 0.0], [0.0, Wd, 0.0], [x_su, Wd, 0.0]],
+        },
         {"kind": "stairs_up", "terrain": "stair_ascent", "region": "SA", "path": up, "ref": "flight_up"},
-        {"kind": "walk", "terrain": "platform", "region": "P", "path": [[x_top, Wd, zp], [x_sd, Wd, zp]],
-         "ref": "platform"},
+        {
+            "kind": "walk",
+            "terrain": "platform",
+            "region": "P",
+            "path": [[x_top, Wd, zp], [x_sd, Wd, zp]],
+            "ref": "platform",
+        },
         {"kind": "stairs_down", "terrain": "stair_descent", "region": "SD", "path": down, "ref": "flight_down"},
-        {"kind": "walk", "terrain": "flat_corridor", "region": "W",
-         "path": [[x_sd_foot, Wd, 0.0], [L, Wd, 0.0], [L, 0.0, 0.0], [c["ramp_start_x_m"], 0.0, 0.0]]},
-        {"kind": "ramp_up", "terrain": "ramp_up", "region": "R",
-         "path": [[c["ramp_start_x_m"], 0.0, 0.0], [c["ramp_end_x_m"], 0.0, zw]], "ref": "ramp"},
-        {"kind": "walk", "terrain": "flat_corridor", "region": "W",
-         "path": [[c["ramp_end_x_m"], 0.0, zw], [x_step, 0.0, zw]], "ref": "walkway"},
-        {"kind": "stairs_down", "terrain": "stair_descent", "region": "SD",
-         "path": [[x_step, 0.0, zw], [x_step - t, 0.0, 0.0]], "ref": "single_step"},
-        {"kind": "walk", "terrain": "flat_corridor", "region": "W",
-         "path": [[x_step - t, 0.0, 0.0], [0.0, 0.0, 0.0]]},
+        {
+            "kind": "walk",
+            "terrain": "flat_corridor",
+            "region": "W",
+            "path": [[x_sd_foot, Wd, 0.0], [L, Wd, 0.0], [L, 0.0, 0.0], [c["ramp_start_x_m"], 0.0, 0.0]],
+        },
+        {
+            "kind": "ramp_up",
+            "terrain": "ramp_up",
+            "region": "R",
+            "path": [[c["ramp_start_x_m"], 0.0, 0.0], [c["ramp_end_x_m"], 0.0, zw]],
+            "ref": "ramp",
+        },
+        {
+            "kind": "walk",
+            "terrain": "flat_corridor",
+            "region": "W",
+            "path": [[c["ramp_end_x_m"], 0.0, zw], [x_step, 0.0, zw]],
+            "ref": "walkway",
+        },
+        {
+            "kind": "stairs_down",
+            "terrain": "stair_descent",
+            "region": "SD",
+            "path": [[x_step, 0.0, zw], [x_step - t, 0.0, 0.0]],
+            "ref": "single_step",
+        },
+        {"kind": "walk", "terrain": "flat_corridor", "region": "W", "path": [[x_step - t, 0.0, 0.0], [0.0, 0.0, 0.0]]},
     ]
 
 
@@ -165,8 +192,14 @@ def course_scene(seed: int = 0) -> dict:
     ``loop`` gives the clockwise centre line as pieces.
     """
     c = COURSE
-    L, Wd, r, t, n, hw = (c["length_m"], c["width_m"], c["riser_m"], c["tread_m"], int(c["n_steps"]),
-                          c["path_half_width_m"])
+    L, Wd, r, t, n, hw = (
+        c["length_m"],
+        c["width_m"],
+        c["riser_m"],
+        c["tread_m"],
+        int(c["n_steps"]),
+        c["path_half_width_m"],
+    )
     lv = _levels()
     zp, zw = lv["platform"], lv["walkway"]
     x_su, x_sd, x_step = c["stairs_up_x_m"], c["stairs_down_x_m"], c["single_step_x_m"]
@@ -176,30 +209,72 @@ def course_scene(seed: int = 0) -> dict:
     south = (-hw, hw)
     m = 0.05  # height tolerance of the regions
     regions = [
-        {"label": "SA", "ref": "flight_up", "polygon": _rect(x_su, north[0], x_top, north[1]),
-         "z_min": -m, "z_max": zp + m},
-        {"label": "SD", "ref": "flight_down", "polygon": _rect(x_sd, north[0], x_sd_foot, north[1]),
-         "z_min": -m, "z_max": zp + m},
-        {"label": "SD", "ref": "single_step", "polygon": _rect(x_step - t, south[0], x_step, south[1]),
-         "z_min": -m, "z_max": zw + m},
+        {
+            "label": "SA",
+            "ref": "flight_up",
+            "polygon": _rect(x_su, north[0], x_top, north[1]),
+            "z_min": -m,
+            "z_max": zp + m,
+        },
+        {
+            "label": "SD",
+            "ref": "flight_down",
+            "polygon": _rect(x_sd, north[0], x_sd_foot, north[1]),
+            "z_min": -m,
+            "z_max": zp + m,
+        },
+        {
+            "label": "SD",
+            "ref": "single_step",
+            "polygon": _rect(x_step - t, south[0], x_step, south[1]),
+            "z_min": -m,
+            "z_max": zw + m,
+        },
         {"label": "R", "ref": "ramp", "polygon": _rect(x_r1, south[0], x_r0, south[1]), "z_min": -m, "z_max": zw + m},
-        {"label": "P", "ref": "platform", "polygon": _rect(x_top, north[0], x_sd, north[1]),
-         "z_min": zp - m, "z_max": zp + m},
-        {"label": "W", "ref": "walkway", "polygon": _rect(x_step, south[0], x_r1, south[1]),
-         "z_min": zw - m, "z_max": zw + m},
-        {"label": "W", "ref": "floor", "polygon": _rect(-hw - 0.5, -hw - 0.5, L + hw + 0.5, Wd + hw + 0.5),
-         "z_min": -m, "z_max": m},
+        {
+            "label": "P",
+            "ref": "platform",
+            "polygon": _rect(x_top, north[0], x_sd, north[1]),
+            "z_min": zp - m,
+            "z_max": zp + m,
+        },
+        {
+            "label": "W",
+            "ref": "walkway",
+            "polygon": _rect(x_step, south[0], x_r1, south[1]),
+            "z_min": zw - m,
+            "z_max": zw + m,
+        },
+        {
+            "label": "W",
+            "ref": "floor",
+            "polygon": _rect(-hw - 0.5, -hw - 0.5, L + hw + 0.5, Wd + hw + 0.5),
+            "z_min": -m,
+            "z_max": m,
+        },
     ]
 
     def flight(fid: str, start, direction, z_bottom: float, steps: int) -> dict:
         return {
-            "id": fid, "start": list(start), "direction": list(direction),
-            "heading": math.atan2(direction[1], direction[0]), "n_steps": steps, "riser_m": r, "tread_m": t,
-            "width_m": 2 * hw, "nosing_m": c["nosing_m"], "first_nosing": [start[0] + t * direction[0],
-                                                                          start[1] + t * direction[1], z_bottom + r],
-            "top_nosing": [start[0] + steps * t * direction[0], start[1] + steps * t * direction[1],
-                           z_bottom + steps * r],
-            "z_bottom": z_bottom, "z_top": z_bottom + steps * r, "storey": 0, "lane": "course",
+            "id": fid,
+            "start": list(start),
+            "direction": list(direction),
+            "heading": math.atan2(direction[1], direction[0]),
+            "n_steps": steps,
+            "riser_m": r,
+            "tread_m": t,
+            "width_m": 2 * hw,
+            "nosing_m": c["nosing_m"],
+            "first_nosing": [start[0] + t * direction[0], start[1] + t * direction[1], z_bottom + r],
+            "top_nosing": [
+                start[0] + steps * t * direction[0],
+                start[1] + steps * t * direction[1],
+                z_bottom + steps * r,
+            ],
+            "z_bottom": z_bottom,
+            "z_top": z_bottom + steps * r,
+            "storey": 0,
+            "lane": "course",
         }
 
     hh = c["handrail_height_m"]
@@ -215,8 +290,12 @@ def course_scene(seed: int = 0) -> dict:
         "axes": "x forward/east, y left/north, z up; headings in rad from +x, counter-clockwise",
         "seed": int(seed),
         "floors": [
-            {"id": "floor", "polygon": _rect(-hw - 1.0, -hw - 1.0, L + hw + 1.0, Wd + hw + 1.0), "z": 0.0,
-             "label": "lab floor"},
+            {
+                "id": "floor",
+                "polygon": _rect(-hw - 1.0, -hw - 1.0, L + hw + 1.0, Wd + hw + 1.0),
+                "z": 0.0,
+                "label": "lab floor",
+            },
             {"id": "platform", "polygon": _rect(x_top, north[0], x_sd, north[1]), "z": zp, "label": "platform"},
             {"id": "walkway", "polygon": _rect(x_step, south[0], x_r1, south[1]), "z": zw, "label": "raised walkway"},
         ],
@@ -230,8 +309,15 @@ def course_scene(seed: int = 0) -> dict:
             flight("single_step", [x_step - t, 0.0], [1.0, 0.0], 0.0, 1),
         ],
         "landings": [],
-        "ramps": [{"id": "ramp", "start": [x_r0, 0.0, 0.0], "end": [x_r1, 0.0, zw], "width_m": 2 * hw,
-                   "slope": zw / abs(x_r0 - x_r1)}],
+        "ramps": [
+            {
+                "id": "ramp",
+                "start": [x_r0, 0.0, 0.0],
+                "end": [x_r1, 0.0, zw],
+                "width_m": 2 * hw,
+                "slope": zw / abs(x_r0 - x_r1),
+            }
+        ],
         "handrails": handrails,
         "chairs": [],
         "desks": [],
@@ -314,11 +400,12 @@ def _cut(path: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
     k = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1))
     u = (s - cum[k]) / seg[k]
     pt = path[k] + u * (path[k + 1] - path[k])
-    return np.vstack([path[: k + 1], pt]), np.vstack([pt, path[k + 1:]])
+    return np.vstack([path[: k + 1], pt]), np.vstack([pt, path[k + 1 :]])
 
 
-def course_route(speed, laps: int, subject: generator.SubjectProfile, rng: np.random.Generator,
-                 *, scene: dict | None = None) -> Route:
+def course_route(
+    speed, laps: int, subject: generator.SubjectProfile, rng: np.random.Generator, *, scene: dict | None = None
+) -> Route:
     """``laps`` clockwise laps from a random level-floor start point, with a short stop at start and end.
 
     ``speed`` is "fast", "comfortable" or a speed in m/s; every moving segment gets
@@ -343,13 +430,14 @@ def course_route(speed, laps: int, subject: generator.SubjectProfile, rng: np.ra
             kw = {"n_steps": len(path) - 1, "riser_m": COURSE["riser_m"], "tread_m": COURSE["tread_m"]}
         return Segment(p["kind"], p["terrain"], path, speed_factor=sf, ref=p.get("ref"), **kw)
 
-    order = pieces[piece_i + 1:] + pieces[:piece_i]
+    order = pieces[piece_i + 1 :] + pieces[:piece_i]
     segments: list[Segment] = []
     start_pt = rest[0]
     d0 = rest[1] - rest[0]
     heading0 = math.atan2(d0[1], d0[0])
-    segments.append(Segment("stop", "standing", start_pt, duration_s=float(rng.uniform(*START_STOP_S)),
-                            heading=heading0))
+    segments.append(
+        Segment("stop", "standing", start_pt, duration_s=float(rng.uniform(*START_STOP_S)), heading=heading0)
+    )
     for lap in range(laps):
         segments.append(seg(pieces[piece_i], rest))
         segments += [seg(p, np.asarray(p["path"], dtype=float)) for p in order]
@@ -358,13 +446,21 @@ def course_route(speed, laps: int, subject: generator.SubjectProfile, rng: np.ra
     # finish on the cut piece back to the start point; merge with the following stretch of the next lap
     segments.append(seg(pieces[piece_i], first))
     dn = first[-1] - first[-2]
-    segments.append(Segment("stop", "standing", start_pt, duration_s=float(rng.uniform(*START_STOP_S)),
-                            heading=math.atan2(dn[1], dn[0])))
+    segments.append(
+        Segment(
+            "stop", "standing", start_pt, duration_s=float(rng.uniform(*START_STOP_S)), heading=math.atan2(dn[1], dn[0])
+        )
+    )
     # merge consecutive walk pieces of the same terrain (no artificial block boundaries)
     merged: list[Segment] = []
     for s in segments:
-        if merged and s.kind == "walk" and merged[-1].kind == "walk" and merged[-1].terrain == s.terrain \
-                and np.allclose(merged[-1].path[-1], s.path[0]):
+        if (
+            merged
+            and s.kind == "walk"
+            and merged[-1].kind == "walk"
+            and merged[-1].terrain == s.terrain
+            and np.allclose(merged[-1].path[-1], s.path[0])
+        ):
             prev = merged[-1]
             merged[-1] = Segment("walk", s.terrain, np.vstack([prev.path, s.path[1:]]), speed_factor=sf, ref=prev.ref)
         else:
@@ -410,7 +506,8 @@ def device_trajectory(kinematics: pd.DataFrame, truth: pd.DataFrame, height_m: f
     pos = np.column_stack([xy, z])
     vel = np.gradient(pos, dt, axis=0)
     out = pd.DataFrame(
-        np.column_stack([pos, quat]), index=pd.Index(truth.index.to_numpy(dtype=float), name=TIME_INDEX),
+        np.column_stack([pos, quat]),
+        index=pd.Index(truth.index.to_numpy(dtype=float), name=TIME_INDEX),
         columns=list(POSE_COLUMNS),
     )
     out["shank_angle_rad"] = sh_r
@@ -505,8 +602,9 @@ def _ou(rng: np.random.Generator, n: int, dt: float, tau: float, sd: float) -> n
     return lfilter([1.0], [1.0, -a], e, axis=0)
 
 
-def _apply_errors(device: pd.DataFrame, model: TangoErrorModel, map_laps: int, speed_m_s: float,
-                  rng: np.random.Generator) -> tuple[pd.DataFrame, dict]:
+def _apply_errors(
+    device: pd.DataFrame, model: TangoErrorModel, map_laps: int, speed_m_s: float, rng: np.random.Generator
+) -> tuple[pd.DataFrame, dict]:
     t = device.index.to_numpy(dtype=float)
     n = t.size
     dt = float(np.median(np.diff(t)))
@@ -543,8 +641,9 @@ def _apply_errors(device: pd.DataFrame, model: TangoErrorModel, map_laps: int, s
     ev_idx = np.flatnonzero(events)
     jumps = np.linalg.norm(drift[ev_idx[1:]] - drift[ev_idx[1:] - 1], axis=1)
     keep = ~dropped
-    df = pd.DataFrame(np.column_stack([est, q])[keep], index=pd.Index(t[keep], name=TIME_INDEX),
-                      columns=list(POSE_COLUMNS))
+    df = pd.DataFrame(
+        np.column_stack([est, q])[keep], index=pd.Index(t[keep], name=TIME_INDEX), columns=list(POSE_COLUMNS)
+    )
     info = {
         "relocalisation_times_s": t[ev_idx[1:]].tolist(),
         "jump_sizes_m": jumps.tolist(),
@@ -597,8 +696,15 @@ def _with_xyz(df: pd.DataFrame, start_ns: int) -> pd.DataFrame:
     return df
 
 
-def simulate_course_trial(speed: str, map_laps: int, seed: int, subject: generator.SubjectProfile | None = None, *,
-                          error_model: TangoErrorModel | dict | None = None, laps: int = 2) -> CourseTrial:
+def simulate_course_trial(
+    speed: str,
+    map_laps: int,
+    seed: int,
+    subject: generator.SubjectProfile | None = None,
+    *,
+    error_model: TangoErrorModel | dict | None = None,
+    laps: int = 2,
+) -> CourseTrial:
     """Simulate one trial: ``laps`` clockwise laps at ``speed`` ("fast"/"comfortable") with a
     ``map_laps``-lap map (1, 4 or 8). Deterministic in (speed, map_laps, seed, subject, error_model, laps);
     the walk itself (route, kinematics) depends only on (speed, seed, subject, laps), so the maps of one
@@ -620,12 +726,32 @@ def simulate_course_trial(speed: str, map_laps: int, seed: int, subject: generat
     est, events = _apply_errors(device, model, map_laps, SPEEDS_M_S[speed], np.random.default_rng([seed, 17, speed_i]))
     start = _start_time_ns(seed)
     floor = gen.truth[["x_m", "y_m", "z_m", "heading_rad", "speed_m_s", "terrain", "right_gait_phase"]].copy()
-    regions = pd.Series(region_of(floor["x_m"], floor["y_m"], floor["z_m"], route.scene), index=truth.index,
-                        name="region")
-    info = {"speed": speed, "speed_m_s": SPEEDS_M_S[speed], "map_laps": int(map_laps), "seed": int(seed),
-            "laps": int(laps), "subject_id": subject.subject_id, "error_model": model.to_dict(), **events}
-    return CourseTrial(speed, int(map_laps), int(seed), subject, route, _with_xyz(truth, start),
-                       _with_xyz(est, start), regions, device, floor, info)
+    regions = pd.Series(
+        region_of(floor["x_m"], floor["y_m"], floor["z_m"], route.scene), index=truth.index, name="region"
+    )
+    info = {
+        "speed": speed,
+        "speed_m_s": SPEEDS_M_S[speed],
+        "map_laps": int(map_laps),
+        "seed": int(seed),
+        "laps": int(laps),
+        "subject_id": subject.subject_id,
+        "error_model": model.to_dict(),
+        **events,
+    }
+    return CourseTrial(
+        speed,
+        int(map_laps),
+        int(seed),
+        subject,
+        route,
+        _with_xyz(truth, start),
+        _with_xyz(est, start),
+        regions,
+        device,
+        floor,
+        info,
+    )
 
 
 def error_statistics(trial: CourseTrial) -> dict:
@@ -664,8 +790,15 @@ def error_statistics(trial: CourseTrial) -> dict:
 # ----------------------------------------------------------------------------------------------- files
 
 
-def _write_bag(path: Path, estimate: pd.DataFrame, truth: pd.DataFrame, estimate_topic: str, truth_topic: str,
-               frame_id: str = "world", child_frame_id: str = "vicon/shank") -> None:
+def _write_bag(
+    path: Path,
+    estimate: pd.DataFrame,
+    truth: pd.DataFrame,
+    estimate_topic: str,
+    truth_topic: str,
+    frame_id: str = "world",
+    child_frame_id: str = "vicon/shank",
+) -> None:
     """One ROS1 bag: estimate as geometry_msgs/PoseStamped, truth as geometry_msgs/TransformStamped."""
     from rosbags.rosbag1 import Writer
     from rosbags.typesys import Stores, get_typestore
@@ -679,23 +812,35 @@ def _write_bag(path: Path, estimate: pd.DataFrame, truth: pd.DataFrame, estimate
         t_ns = base + np.round(df.index.to_numpy(dtype=float) * 1e9).astype(np.int64)
         v = df.loc[:, list(POSE_COLUMNS)].to_numpy(dtype=np.float64)
         for seq, (ns, row) in enumerate(zip(t_ns.tolist(), v.tolist(), strict=True)):
-            header = T["std_msgs/msg/Header"](seq=seq, stamp=T["builtin_interfaces/msg/Time"](
-                sec=ns // 10**9, nanosec=ns % 10**9), frame_id=frame_id)
+            header = T["std_msgs/msg/Header"](
+                seq=seq, stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), frame_id=frame_id
+            )
             quat = T["geometry_msgs/msg/Quaternion"](x=row[3], y=row[4], z=row[5], w=row[6])
             if kind == pose_t:
-                msg = T[pose_t](header=header, pose=T["geometry_msgs/msg/Pose"](
-                    position=T["geometry_msgs/msg/Point"](x=row[0], y=row[1], z=row[2]), orientation=quat))
+                msg = T[pose_t](
+                    header=header,
+                    pose=T["geometry_msgs/msg/Pose"](
+                        position=T["geometry_msgs/msg/Point"](x=row[0], y=row[1], z=row[2]), orientation=quat
+                    ),
+                )
             else:
-                msg = T[tf_t](header=header, child_frame_id=child_frame_id, transform=T["geometry_msgs/msg/Transform"](
-                    translation=T["geometry_msgs/msg/Vector3"](x=row[0], y=row[1], z=row[2]), rotation=quat))
+                msg = T[tf_t](
+                    header=header,
+                    child_frame_id=child_frame_id,
+                    transform=T["geometry_msgs/msg/Transform"](
+                        translation=T["geometry_msgs/msg/Vector3"](x=row[0], y=row[1], z=row[2]), rotation=quat
+                    ),
+                )
             messages.append((ns, topic, bytes(store.serialize_ros1(msg, kind))))
     messages.sort(key=lambda m: (m[0], m[1]))
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.unlink(missing_ok=True)
     try:
         with Writer(tmp) as writer:
-            conns = {estimate_topic: writer.add_connection(estimate_topic, pose_t, typestore=store),
-                     truth_topic: writer.add_connection(truth_topic, tf_t, typestore=store)}
+            conns = {
+                estimate_topic: writer.add_connection(estimate_topic, pose_t, typestore=store),
+                truth_topic: writer.add_connection(truth_topic, tf_t, typestore=store),
+            }
             for ns, topic, data in messages:
                 writer.write(conns[topic], ns, data)
         os.replace(tmp, path)
@@ -703,8 +848,9 @@ def _write_bag(path: Path, estimate: pd.DataFrame, truth: pd.DataFrame, estimate
         tmp.unlink(missing_ok=True)
 
 
-def write_course_trial(trial: CourseTrial, folder, stem: str, *, estimate_topic: str = "/tango/pose",
-                       truth_topic: str = "/vicon/shank") -> dict[str, Path]:
+def write_course_trial(
+    trial: CourseTrial, folder, stem: str, *, estimate_topic: str = "/tango/pose", truth_topic: str = "/vicon/shank"
+) -> dict[str, Path]:
     """Write ``{stem}.bag`` (estimate PoseStamped + truth TransformStamped), ``{stem}_tango.csv`` and
     ``{stem}_vicon.csv`` (logger CSV form) and ``{stem}_scene.json``; returns the paths by role
     (``bag``, ``estimate_csv``, ``truth_csv``, ``scene``). Start times come from the seed (no wall clock).
@@ -714,8 +860,12 @@ def write_course_trial(trial: CourseTrial, folder, stem: str, *, estimate_topic:
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    paths = {"bag": folder / f"{stem}.bag", "estimate_csv": folder / f"{stem}_tango.csv",
-             "truth_csv": folder / f"{stem}_vicon.csv", "scene": folder / f"{stem}_scene.json"}
+    paths = {
+        "bag": folder / f"{stem}.bag",
+        "estimate_csv": folder / f"{stem}_tango.csv",
+        "truth_csv": folder / f"{stem}_vicon.csv",
+        "scene": folder / f"{stem}_scene.json",
+    }
     est = trial.estimate[list(POSE_COLUMNS)]
     tru = trial.truth[list(POSE_COLUMNS)]
     est.attrs.update(trial.estimate.attrs)
@@ -723,8 +873,7 @@ def write_course_trial(trial: CourseTrial, folder, stem: str, *, estimate_topic:
     _write_bag(paths["bag"], est, tru, estimate_topic, truth_topic)
     write_pose_csv(paths["estimate_csv"], est)
     write_pose_csv(paths["truth_csv"], tru)
-    write_text_atomic(paths["scene"], json.dumps({"scene": trial.scene, "info": trial.info}, indent=1,
-                                                 allow_nan=False))
+    write_text_atomic(paths["scene"], json.dumps({"scene": trial.scene, "info": trial.info}, indent=1, allow_nan=False))
     return paths
 
 
@@ -744,7 +893,15 @@ def course_jobs(n_subjects: int = 8, n_trials: int = 10, seed: int = 0) -> list[
         perm = rng.permutation(len(conds))
         for order, i in enumerate(perm):
             sp, m, k = conds[int(i)]
-            jobs.append({"subject_id": f"S{s + 1:02d}", "subject_seed": int(seed * 1000 + s), "speed": sp,
-                         "map_laps": int(m), "trial": int(k + 1), "order": int(order),
-                         "seed": int(rng.integers(0, 2**31 - 1))})
+            jobs.append(
+                {
+                    "subject_id": f"S{s + 1:02d}",
+                    "subject_seed": int(seed * 1000 + s),
+                    "speed": sp,
+                    "map_laps": int(m),
+                    "trial": int(k + 1),
+                    "order": int(order),
+                    "seed": int(rng.integers(0, 2**31 - 1)),
+                }
+            )
     return jobs

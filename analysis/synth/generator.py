@@ -75,19 +75,19 @@ NON_LOCOMOTION = ("stand", "door")
 #: Stride-time CV of healthy adults is about 2-3 % (Hausdorff 2007, J NeuroEng Rehabil 4:23);
 #: stride-to-stride SD of sagittal joint angles about 1-3 deg (Kadaba et al. 1989, J Orthop Res 7:849).
 VARIABILITY: dict[str, float] = {
-    "stride_frequency_cv": 0.025,     # slow (OU) jitter of the stride frequency
+    "stride_frequency_cv": 0.025,  # slow (OU) jitter of the stride frequency
     "stride_frequency_tau_s": 3.0,
-    "gain_sd": 0.05,                  # relative amplitude change per joint/plane
-    "gain_shared_fraction": 0.6,      # part of the gain change shared by all joints (whole-body vigour)
+    "gain_sd": 0.05,  # relative amplitude change per joint/plane
+    "gain_shared_fraction": 0.6,  # part of the gain change shared by all joints (whole-body vigour)
     "gain_tau_s": 4.0,
-    "offset_sd_deg": 1.0,             # slow offset wander per joint/plane
+    "offset_sd_deg": 1.0,  # slow offset wander per joint/plane
     "offset_tau_s": 6.0,
     "right_knee_timing_sd_cycles": 0.012,  # right-knee-only timing jitter (not visible in other joints)
     "right_knee_timing_tau_s": 2.0,
     "right_knee_gain_sd": 0.04,
-    "hd_noise_deg": 0.15,             # sensor noise of post-processed (HD) output
-    "rt_noise_deg": 0.8,              # extra noise of live output
-    "rt_drift_deg_per_sqrt_min": 1.5, # random-walk drift of frontal/transverse planes in live output
+    "hd_noise_deg": 0.15,  # sensor noise of post-processed (HD) output
+    "rt_noise_deg": 0.8,  # extra noise of live output
+    "rt_drift_deg_per_sqrt_min": 1.5,  # random-walk drift of frontal/transverse planes in live output
     "rt_glitches_per_min": 2.0,
     "rt_latency_frames": 2.0,
 }
@@ -160,8 +160,17 @@ def sample_subject(subject_id: str, seed: int) -> SubjectProfile:
     run = float(np.clip(rng.normal(3.2, 0.35), 2.4, 4.2))
     style = patterns.sample_style(np.random.default_rng([seed, 202]))
     variability = float(np.clip(rng.normal(1.0, 0.15), 0.6, 1.5))
-    return SubjectProfile(subject_id, round(height, 4), round(leg, 4), round(arm_span, 4), round(speed, 4),
-                          round(run, 4), style, round(variability, 4), int(seed))
+    return SubjectProfile(
+        subject_id,
+        round(height, 4),
+        round(leg, 4),
+        round(arm_span, 4),
+        round(speed, 4),
+        round(run, 4),
+        style,
+        round(variability, 4),
+        int(seed),
+    )
 
 
 @dataclass
@@ -171,7 +180,7 @@ class Block:
     mode: str
     terrain: str
     duration_s: float
-    speed_m_s: float          # progress speed along the route (0 for stops, doors, treadmill)
+    speed_m_s: float  # progress speed along the route (0 for stops, doors, treadmill)
     pattern_speed_m_s: float  # speed the gait pattern is evaluated at (the belt speed on a treadmill)
     stride_hz: float
     s_start_m: float
@@ -235,8 +244,21 @@ def plan_blocks(route: Route, subject: SubjectProfile) -> list[Block]:
             dur = length / speed if speed > 0 else 0.0
         if dur <= 0:
             continue
-        blocks.append(Block(mode, seg.terrain, dur, speed, speed if mode != "side_step" else speed, hz, s, s + length,
-                            direction, seg.facing, i))
+        blocks.append(
+            Block(
+                mode,
+                seg.terrain,
+                dur,
+                speed,
+                speed if mode != "side_step" else speed,
+                hz,
+                s,
+                s + length,
+                direction,
+                seg.facing,
+                i,
+            )
+        )
         s += length
         last_hz = hz
     # stops and doors keep oscillating at the neighbouring stride frequency (zero amplitude), so a restart is smooth
@@ -253,7 +275,9 @@ def _smoothstep(x: np.ndarray) -> np.ndarray:
     return x * x * x * (x * (6 * x - 15) + 10)  # quintic: C2, so bounded acceleration
 
 
-def block_weights(t: np.ndarray, blocks: list[Block], *, min_width_s: float = 0.5, max_width_s: float = 1.6) -> np.ndarray:
+def block_weights(
+    t: np.ndarray, blocks: list[Block], *, min_width_s: float = 0.5, max_width_s: float = 1.6
+) -> np.ndarray:
     """(n_frames, n_blocks) partition-of-unity weights with one-stride transitions at block boundaries."""
     edges = np.cumsum([0.0] + [b.duration_s for b in blocks])
     n = len(blocks)
@@ -399,7 +423,9 @@ def simulate(route: Route, subject: SubjectProfile, *, seed: int, activity: str,
     indep = _ou(rng, n, dt, VARIABILITY["gain_tau_s"], 1.0, (len(JOINTS), len(PLANES)))
     f = VARIABILITY["gain_shared_fraction"]
     gain = 1.0 + VARIABILITY["gain_sd"] * var * (math.sqrt(f) * shared[:, None, None] + math.sqrt(1 - f) * indep)
-    offset = _ou(rng, n, dt, VARIABILITY["offset_tau_s"], VARIABILITY["offset_sd_deg"] * var, (len(JOINTS), len(PLANES)))
+    offset = _ou(
+        rng, n, dt, VARIABILITY["offset_tau_s"], VARIABILITY["offset_sd_deg"] * var, (len(JOINTS), len(PLANES))
+    )
     angles = stand + gain * (angles - stand) + offset
 
     # right-knee idiosyncrasy: a timing jitter (time warp) and a gain change no other joint shares
@@ -418,7 +444,9 @@ def simulate(route: Route, subject: SubjectProfile, *, seed: int, activity: str,
     loco = 1.0 - w_blocks[:, np.isin(block_mode, NON_LOCOMOTION)].sum(axis=1)
     block_of_frame = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, len(blocks) - 1)
     dominant = np.array([blocks[k].mode for k in block_of_frame])
-    toe_off = np.array([patterns.events(m).get("toe_off", 0.6) if m not in NON_LOCOMOTION else np.nan for m in dominant])
+    toe_off = np.array(
+        [patterns.events(m).get("toe_off", 0.6) if m not in NON_LOCOMOTION else np.nan for m in dominant]
+    )
     walking = loco > 0.5
 
     def crossings(ph: np.ndarray) -> np.ndarray:
@@ -460,10 +488,27 @@ def simulate(route: Route, subject: SubjectProfile, *, seed: int, activity: str,
 
     def trial(values: np.ndarray, variant: str) -> Trial:
         kin = pd.DataFrame(values.reshape(n, -1), index=pd.Index(t, name=TIME_INDEX), columns=cols)
-        labels = truth[["activity", "terrain", "right_heel_strike", "left_heel_strike", "right_toe_off",
-                        "left_toe_off", "right_gait_phase"]].copy()
-        return Trial(subject.subject_id, activity, trial_id, SAMPLING_RATE_HZ, kin, labels=labels,
-                     metadata={**meta, "variant": variant}, data_source="synthetic cohort")
+        labels = truth[
+            [
+                "activity",
+                "terrain",
+                "right_heel_strike",
+                "left_heel_strike",
+                "right_toe_off",
+                "left_toe_off",
+                "right_gait_phase",
+            ]
+        ].copy()
+        return Trial(
+            subject.subject_id,
+            activity,
+            trial_id,
+            SAMPLING_RATE_HZ,
+            kin,
+            labels=labels,
+            metadata={**meta, "variant": variant},
+            data_source="synthetic cohort",
+        )
 
     return GeneratedTrial(trial(hd, "hd"), trial(rt, "realtime"), route, truth, blocks)
 
@@ -512,8 +557,13 @@ def generate(
         raise ValueError(f"duration_s must be positive, got {duration_s}")
     subject = subject if subject is not None else sample_subject(f"synthetic-{seed}", seed)
     kw = {"building": building} if building is not None else {}
-    route = route_for_activity(activity, float(duration_s), np.random.default_rng([seed, 404]),
-                               preferred_speed_m_s=progress_speeds(subject), **kw)
+    route = route_for_activity(
+        activity,
+        float(duration_s),
+        np.random.default_rng([seed, 404]),
+        preferred_speed_m_s=progress_speeds(subject),
+        **kw,
+    )
     return simulate(route, subject, seed=seed, activity=activity, trial_id=trial_id)
 
 

@@ -112,8 +112,17 @@ __all__ = [
 ]
 
 SEGMENT_KINDS = (
-    "walk", "stairs_up", "stairs_down", "stop", "door", "side_step", "run", "walk_backward", "treadmill",
-    "ramp_up", "ramp_down",
+    "walk",
+    "stairs_up",
+    "stairs_down",
+    "stop",
+    "door",
+    "side_step",
+    "run",
+    "walk_backward",
+    "treadmill",
+    "ramp_up",
+    "ramp_down",
 )
 STATIONARY_KINDS = ("stop", "door", "treadmill")
 STAIR_KINDS = ("stairs_up", "stairs_down")

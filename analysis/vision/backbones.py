@@ -162,7 +162,9 @@ def build_backbone(
         net = ResNet18()
         if pretrained:
             if not resnet18_weights:
-                raise ValueError("a pretrained resnet18 needs vision.resnet18_weights (a torchvision resnet18 .pth file)")
+                raise ValueError(
+                    "a pretrained resnet18 needs vision.resnet18_weights (a torchvision resnet18 .pth file)"
+                )
             load_resnet18_weights(net, resnet18_weights)
             weights = f"ImageNet (torchvision resnet18 file {Path(resnet18_weights).name})"
         else:
@@ -208,7 +210,7 @@ def preprocess(frames: np.ndarray | torch.Tensor, image_size: int) -> torch.Tens
 def _batches(frames: np.ndarray | Iterable[np.ndarray], batch_size: int) -> Iterator[np.ndarray]:
     if isinstance(frames, np.ndarray):
         for i in range(0, len(frames), batch_size):
-            yield frames[i:i + batch_size]
+            yield frames[i : i + batch_size]
         return
     buf: list[np.ndarray] = []
     for f in frames:

@@ -146,16 +146,18 @@ def lead_times(
                 switch_t = t[hit[0]]
                 matched.add(hit[0])
         missed = bool(np.isnan(switch_t))
-        rows.append({
-            "transition": j,
-            "time_s": float(tk),
-            "from_mode": a[k - 1],
-            "to_mode": target,
-            "vision_switch_s": float(switch_t),
-            "lead_s": float(tk - switch_t) if not missed else np.nan,
-            "missed": missed,
-            "clipped": bool(clipped),
-        })
+        rows.append(
+            {
+                "transition": j,
+                "time_s": float(tk),
+                "from_mode": a[k - 1],
+                "to_mode": target,
+                "vision_switch_s": float(switch_t),
+                "lead_s": float(tk - switch_t) if not missed else np.nan,
+                "missed": missed,
+                "clipped": bool(clipped),
+            }
+        )
     table = pd.DataFrame(rows, columns=list(LEAD_COLUMNS))
     n_spurious = int(sum(1 for i in p_switch if int(i) not in matched))
     return table, n_spurious
@@ -179,7 +181,11 @@ def confusion(actual: Sequence, predicted: Sequence, classes: Sequence[str]) -> 
 
 
 def accuracy_summary(
-    actual: Sequence | np.ndarray, predicted: Sequence | np.ndarray, classes: Sequence[str], *, mask: np.ndarray | None = None
+    actual: Sequence | np.ndarray,
+    predicted: Sequence | np.ndarray,
+    classes: Sequence[str],
+    *,
+    mask: np.ndarray | None = None,
 ) -> dict:
     """Accuracy (fraction correct), per-class recall and the confusion matrix over the frames in ``mask``.
 

@@ -166,13 +166,15 @@ def sample_trial_frames(
     video = read_pupil(folder, target_rate_hz=rate_hz)
     video_t = np.asarray(video.timestamps_s, dtype=np.float64)
     sync = match_video_to_kinematics(video_t - offset, np.asarray(kin_times_s, dtype=np.float64), path=folder)
-    frames = pd.DataFrame({
-        SUBJECT: subject,
-        FRAME: sync.video_index,
-        VIDEO_TIME: video_t[sync.video_index],
-        TIME: video_t[sync.video_index] - offset,
-        KIN_INDEX: sync.kin_index,
-    })
+    frames = pd.DataFrame(
+        {
+            SUBJECT: subject,
+            FRAME: sync.video_index,
+            VIDEO_TIME: video_t[sync.video_index],
+            TIME: video_t[sync.video_index] - offset,
+            KIN_INDEX: sync.kin_index,
+        }
+    )
     return frames, video
 
 
@@ -209,16 +211,20 @@ def tag_frames_with_cycles(times_s: Sequence[float] | np.ndarray, cycles: pd.Dat
         raise ValueError("gait cycles need end_s > start_s")
     if np.any(starts[1:] < ends[:-1] - 1e-9):
         k = int(np.flatnonzero(starts[1:] < ends[:-1] - 1e-9)[0])
-        raise ValueError(f"gait cycles overlap: one ends at {ends[k]:.3f} s after the next starts at {starts[k + 1]:.3f} s")
+        raise ValueError(
+            f"gait cycles overlap: one ends at {ends[k]:.3f} s after the next starts at {starts[k + 1]:.3f} s"
+        )
     idx = np.searchsorted(starts, t, side="right") - 1
     inside = (idx >= 0) & (t < ends[np.clip(idx, 0, None)]) if starts.size else np.zeros(t.size, bool)
     safe = np.clip(idx, 0, None)
     pick = lambda col, fill: np.where(inside, c[col].to_numpy()[safe] if starts.size else fill, fill)  # noqa: E731
-    return pd.DataFrame({
-        CYCLE: pick("cycle", -1).astype(np.int64),
-        CLUSTER: pick("cluster", -1).astype(np.int64),
-        MODE: pick("mode", "").astype(object),
-    })
+    return pd.DataFrame(
+        {
+            CYCLE: pick("cycle", -1).astype(np.int64),
+            CLUSTER: pick("cluster", -1).astype(np.int64),
+            MODE: pick("mode", "").astype(object),
+        }
+    )
 
 
 def transition_mask(
@@ -261,7 +267,9 @@ def transition_mask(
     return mask & valid
 
 
-def manual_labels_at(truth: pd.DataFrame, times_s: Sequence[float] | np.ndarray, *, path: str | os.PathLike = "") -> np.ndarray:
+def manual_labels_at(
+    truth: pd.DataFrame, times_s: Sequence[float] | np.ndarray, *, path: str | os.PathLike = ""
+) -> np.ndarray:
     """The manual label (terrain ground truth mapped by :data:`TERRAIN_TO_CLASS`) at each frame time.
 
     Parameters
@@ -296,5 +304,7 @@ def manual_labels_at(truth: pd.DataFrame, times_s: Sequence[float] | np.ndarray,
     terrain = truth["terrain"].to_numpy()[nearest]
     unknown = sorted(set(terrain) - set(TERRAIN_TO_CLASS))
     if unknown:
-        raise DataFormatError(path or "<truth>", "column 'terrain'", f"one of {sorted(TERRAIN_TO_CLASS)}", repr(unknown[0]))
+        raise DataFormatError(
+            path or "<truth>", "column 'terrain'", f"one of {sorted(TERRAIN_TO_CLASS)}", repr(unknown[0])
+        )
     return np.array([TERRAIN_TO_CLASS[x] for x in terrain], dtype=object)

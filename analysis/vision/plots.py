@@ -11,8 +11,14 @@ from ..plotting import new_figure
 from .labels import CLASS_NAMES, MANUAL, TIME
 from .study import MODELS, ROLE, TRIAL, VisionResults
 
-__all__ = ["MODEL_TITLES", "plot_accuracy_over_seeds", "plot_confusions", "plot_example_frames",
-           "plot_lead_times", "plot_timelines"]
+__all__ = [
+    "MODEL_TITLES",
+    "plot_accuracy_over_seeds",
+    "plot_confusions",
+    "plot_example_frames",
+    "plot_lead_times",
+    "plot_timelines",
+]
 
 MODEL_TITLES = {"pretrained": "transfer learning (ImageNet weights)", "random_init": "random initialisation"}
 _LEVEL = {c: i for i, c in enumerate(CLASS_NAMES)}
@@ -50,8 +56,14 @@ def plot_timelines(res: VisionResults):
     classes = res.classes
     for ax, model in zip(np.atleast_1d(axes), MODELS, strict=True):
         ax.step(t, _level(pred[MANUAL], classes), where="post", color="0.2", lw=1.6, label="actual (manual label)")
-        ax.step(t, _level(pred[f"filtered_{model}"], classes) + 0.08, where="post", color="#D55E00", lw=1.0,
-                label="vision (majority-filtered)")
+        ax.step(
+            t,
+            _level(pred[f"filtered_{model}"], classes) + 0.08,
+            where="post",
+            color="#D55E00",
+            lw=1.0,
+            label="vision (majority-filtered)",
+        )
         tab = res.lead_tables[model]
         tab = tab[np.isclose(tab["time_s"].to_numpy()[:, None], t[None, :]).any(axis=1)] if len(tab) else tab
         for i, (letter, r) in enumerate(zip(transition_letters(len(tab)), tab.itertuples(), strict=True)):
@@ -60,8 +72,12 @@ def plot_timelines(res: VisionResults):
             if r.missed:
                 ax.text(r.time_s, y, f"{letter}?", fontsize=6.5, ha="center", va="bottom", color="#CC0000")
             else:
-                ax.annotate("", xy=(r.vision_switch_s, y), xytext=(r.time_s, y),
-                            arrowprops={"arrowstyle": "->", "color": "#0072B2", "lw": 0.8})
+                ax.annotate(
+                    "",
+                    xy=(r.vision_switch_s, y),
+                    xytext=(r.time_s, y),
+                    arrowprops={"arrowstyle": "->", "color": "#0072B2", "lw": 0.8},
+                )
                 ax.text(r.time_s, y + 0.03, letter, fontsize=6.5, ha="center", va="bottom")  # values: lead-time figure
         ax.set_yticks(range(len(classes)), [_PRETTY.get(c, c) for c in classes])
         ax.set_ylim(-0.4, len(classes) + 0.45)
@@ -81,8 +97,15 @@ def plot_confusions(res: VisionResults, *, role: str = "test"):
         pct = 100 * counts / np.maximum(counts.sum(axis=1, keepdims=True), 1)
         ax.imshow(pct, vmin=0, vmax=100, cmap="Greens")
         for (i, j), v in np.ndenumerate(pct):
-            ax.text(j, i, f"{v:.1f}%\n({int(counts[i, j])})", ha="center", va="center", fontsize=6.5,
-                    color="white" if v > 60 else "black")
+            ax.text(
+                j,
+                i,
+                f"{v:.1f}%\n({int(counts[i, j])})",
+                ha="center",
+                va="center",
+                fontsize=6.5,
+                color="white" if v > 60 else "black",
+            )
         names = [_PRETTY.get(c, c) for c in conf.columns]
         ax.set_xticks(range(len(names)), names, rotation=25, ha="right")
         ax.set_yticks(range(len(names)), names)
@@ -109,8 +132,11 @@ def plot_example_frames(res: VisionResults, images: dict[str, list[tuple[np.ndar
             if c < len(images[cls]):
                 img, actual, predicted = images[cls][c]
                 ax.imshow(img)
-                ax.set_title(f"actual {_PRETTY.get(actual, actual)}\npredicted {_PRETTY.get(predicted, predicted)}",
-                             fontsize=6.5, color="#007A3D" if actual == predicted else "#CC0000")
+                ax.set_title(
+                    f"actual {_PRETTY.get(actual, actual)}\npredicted {_PRETTY.get(predicted, predicted)}",
+                    fontsize=6.5,
+                    color="#007A3D" if actual == predicted else "#CC0000",
+                )
     return fig
 
 
@@ -125,13 +151,24 @@ def plot_lead_times(res: VisionResults):
     for k, model in enumerate(MODELS):
         tab = tabs[model]
         lead = tab["lead_s"].to_numpy(float)
-        ax.bar(x[: len(tab)] + (k - 0.5) * width, np.nan_to_num(lead), width, color=colours[model],
-               label=f"{MODEL_TITLES[model]} (mean {np.nanmean(lead) if np.isfinite(lead).any() else np.nan:.2f} s)")
+        ax.bar(
+            x[: len(tab)] + (k - 0.5) * width,
+            np.nan_to_num(lead),
+            width,
+            color=colours[model],
+            label=f"{MODEL_TITLES[model]} (mean {np.nanmean(lead) if np.isfinite(lead).any() else np.nan:.2f} s)",
+        )
         miss = tab["missed"].to_numpy(bool)
         ax.plot(x[: len(tab)][miss] + (k - 0.5) * width, np.zeros(miss.sum()), "x", color="#CC0000", ms=5)
     ref = tabs[MODELS[0]]
-    ax.set_xticks(x, [f"{a}\n{_short(r.from_mode)}>{_short(r.to_mode)}"
-                      for a, r in zip(transition_letters(n), ref.itertuples(), strict=False)], fontsize=6.5)
+    ax.set_xticks(
+        x,
+        [
+            f"{a}\n{_short(r.from_mode)}>{_short(r.to_mode)}"
+            for a, r in zip(transition_letters(n), ref.itertuples(), strict=False)
+        ],
+        fontsize=6.5,
+    )
     ax.axhline(0, color="0.3", lw=0.6)
     ax.set_ylabel("lead time (s)\n(+: vision first)")
     ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
@@ -144,16 +181,25 @@ def _short(mode: str) -> str:
 
 def plot_accuracy_over_seeds(per_seed: pd.DataFrame):
     """Overall, steady-state and new-building accuracy of both models, one dot per seed, bar = mean."""
-    measures = [("overall_accuracy", "overall\n(test subject)"), ("steady_state_accuracy", "steady state\n(test subject)"),
-                ("new_building_accuracy", "overall\n(new building)")]
+    measures = [
+        ("overall_accuracy", "overall\n(test subject)"),
+        ("steady_state_accuracy", "steady state\n(test subject)"),
+        ("new_building_accuracy", "overall\n(new building)"),
+    ]
     fig, ax = new_figure(aspect=0.4, width_in=4.5)
     colours = {"pretrained": "#0072B2", "random_init": "#E69F00"}
     for k, model in enumerate(MODELS):
         d = per_seed[per_seed["model"] == model]
         for j, (col, _) in enumerate(measures):
             xpos = j + (k - 0.5) * 0.38
-            ax.bar(xpos, 100 * d[col].mean(), 0.36, color=colours[model], alpha=0.6,
-                   label=MODEL_TITLES[model] if j == 0 else None)
+            ax.bar(
+                xpos,
+                100 * d[col].mean(),
+                0.36,
+                color=colours[model],
+                alpha=0.6,
+                label=MODEL_TITLES[model] if j == 0 else None,
+            )
             ax.plot(np.full(len(d), xpos), 100 * d[col], "o", color=colours[model], ms=3)
     ax.set_xticks(range(len(measures)), [m[1] for m in measures], fontsize=7)
     ax.set_ylabel("accuracy (%)")

@@ -83,7 +83,9 @@ MANUAL_TRANSITION = "manual_transition"
 ROLES = ("train", "test", "new_building")
 
 
-def resolve_roles(subjects: Sequence[str], test_subject: str = "auto", new_building_subject: str = "auto") -> dict[str, str]:
+def resolve_roles(
+    subjects: Sequence[str], test_subject: str = "auto", new_building_subject: str = "auto"
+) -> dict[str, str]:
     """Subject -> ``train`` | ``test`` | ``new_building`` (``auto``: the rule in the module docstring)."""
     subs = sorted(dict.fromkeys(str(s) for s in subjects))
     if len(subs) < 3:
@@ -163,9 +165,11 @@ def build_frame_table(
         kin = read_trial_parquet(Path(interim_root) / row.interim_path).kinematics
         frames, video = sample_trial_frames(folder, kin.index.to_numpy(), rate_hz=rate_hz, subject=subject)
         video.close()
-        cycles = cycle_labels[(cycle_labels["subject"].astype(str) == subject)
-                              & (cycle_labels["activity"].astype(str) == activity)
-                              & (cycle_labels["trial"].astype(str) == trial)]
+        cycles = cycle_labels[
+            (cycle_labels["subject"].astype(str) == subject)
+            & (cycle_labels["activity"].astype(str) == activity)
+            & (cycle_labels["trial"].astype(str) == trial)
+        ]
         if cycles.empty:
             raise ValueError(f"gait-cycle labels have no cycle of trial {key}")
         tagged = tag_frames_with_cycles(frames[TIME].to_numpy(), cycles)
@@ -213,15 +217,32 @@ def _file_digest(path: Path) -> str:
     return h.hexdigest()
 
 
-def feature_cache_key(frames: pd.DataFrame, folders: dict[str, Path], *, weights: str, architecture: str,
-                      image_size: int, rate_hz: float, calibration: np.ndarray | None = None) -> str:
+def feature_cache_key(
+    frames: pd.DataFrame,
+    folders: dict[str, Path],
+    *,
+    weights: str,
+    architecture: str,
+    image_size: int,
+    rate_hz: float,
+    calibration: np.ndarray | None = None,
+) -> str:
     """Hash of everything frozen features depend on: backbone and weights, image size, rate, videos, frames
     (and the rows whose batch-norm statistics a random backbone was given)."""
     videos = {k: _file_digest(Path(f) / "world.mp4") for k, f in sorted(folders.items())}
     sel = hashlib.sha1(pd.util.hash_pandas_object(frames[[TRIAL, FRAME]], index=False).to_numpy().tobytes()).hexdigest()
-    spec = {"architecture": architecture, "weights": weights, "image_size": int(image_size),
-            "rate_hz": float(rate_hz), "videos": videos, "frames": sel, "version": 2,
-            "calibration": None if calibration is None else hashlib.sha1(np.asarray(calibration, np.int64).tobytes()).hexdigest()}
+    spec = {
+        "architecture": architecture,
+        "weights": weights,
+        "image_size": int(image_size),
+        "rate_hz": float(rate_hz),
+        "videos": videos,
+        "frames": sel,
+        "version": 2,
+        "calibration": None
+        if calibration is None
+        else hashlib.sha1(np.asarray(calibration, np.int64).tobytes()).hexdigest(),
+    }
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:20]
 
 
@@ -233,10 +254,28 @@ def calibration_rows(train: np.ndarray, n_frames: int) -> np.ndarray:
     return rows[np.linspace(0, rows.size - 1, n_frames).round().astype(np.int64)]
 
 
-def _features(backbone, frames, folders, *, image_size, rate_hz, batch_size, cache_dir, progress, device,
-              calibration: np.ndarray | None = None) -> np.ndarray:
-    key = feature_cache_key(frames, folders, weights=backbone.weights, architecture=backbone.architecture,
-                            image_size=image_size, rate_hz=rate_hz, calibration=calibration)
+def _features(
+    backbone,
+    frames,
+    folders,
+    *,
+    image_size,
+    rate_hz,
+    batch_size,
+    cache_dir,
+    progress,
+    device,
+    calibration: np.ndarray | None = None,
+) -> np.ndarray:
+    key = feature_cache_key(
+        frames,
+        folders,
+        weights=backbone.weights,
+        architecture=backbone.architecture,
+        image_size=image_size,
+        rate_hz=rate_hz,
+        calibration=calibration,
+    )
     path = Path(cache_dir) / f"{backbone.architecture}_{image_size}px_{key}.npy" if cache_dir else None
     if path is not None and path.is_file():
         feats = np.load(path, allow_pickle=False)
@@ -248,8 +287,17 @@ def _features(backbone, frames, folders, *, image_size, rate_hz, batch_size, cac
     parts = []
     for k, part in frames.groupby(TRIAL, sort=False):
         with read_pupil(folders[k], target_rate_hz=rate_hz) as video:
-            parts.append(extract_features(backbone, video.frames_at(part[FRAME].tolist()), image_size=image_size,
-                                          batch_size=batch_size, device=device, progress=progress, total=len(part)))
+            parts.append(
+                extract_features(
+                    backbone,
+                    video.frames_at(part[FRAME].tolist()),
+                    image_size=image_size,
+                    batch_size=batch_size,
+                    device=device,
+                    progress=progress,
+                    total=len(part),
+                )
+            )
     feats = np.concatenate(parts)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -289,8 +337,15 @@ class VisionResults:
                 "mean": float(ps["lead_time_mean_s"].mean()[m]),
                 "sd_over_seeds": sd("lead_time_mean_s")[m],
                 "per_transition": [
-                    {"transition": int(r.transition), "time_s": float(r.time_s), "from": r.from_mode, "to": r.to_mode,
-                     "lead_s": None if r.missed else float(r.lead_s), "missed": bool(r.missed), "clipped": bool(r.clipped)}
+                    {
+                        "transition": int(r.transition),
+                        "time_s": float(r.time_s),
+                        "from": r.from_mode,
+                        "to": r.to_mode,
+                        "lead_s": None if r.missed else float(r.lead_s),
+                        "missed": bool(r.missed),
+                        "clipped": bool(r.clipped),
+                    }
                     for r in tab.itertuples()
                 ],
             }
@@ -306,7 +361,9 @@ class VisionResults:
             "new_building_accuracy": mean("new_building_accuracy"),
             "new_building_steady_state_accuracy": mean("new_building_steady_state_accuracy"),
             "per_class_recall": {m: self.summaries[m]["test_overall"]["per_class"] for m in MODELS},
-            "confusion_test": {m: self.summaries[m]["test_overall"]["confusion"].to_dict(orient="index") for m in MODELS},
+            "confusion_test": {
+                m: self.summaries[m]["test_overall"]["confusion"].to_dict(orient="index") for m in MODELS
+            },
             "per_seed": self.per_seed.to_dict(orient="records"),
             "statistics": self.stats,
             "backbone": self.architecture,
@@ -333,8 +390,9 @@ def _evaluate(frames: pd.DataFrame, pred: np.ndarray, classes: list[str], p: Any
             for _, part in frames[sel].groupby(TRIAL, sort=False):
                 rows = part.index.to_numpy()
                 filt = majority_filter(pred[rows], p.filter_frames)
-                tab, n_sp = lead_times(part[TIME].to_numpy(), part[MANUAL].to_numpy(), filt,
-                                       max_lead_s=p.max_lead_s, max_lag_s=p.max_lag_s)
+                tab, n_sp = lead_times(
+                    part[TIME].to_numpy(), part[MANUAL].to_numpy(), filt, max_lead_s=p.max_lead_s, max_lag_s=p.max_lag_s
+                )
                 tabs.append(tab)
                 spurious += n_sp
             lead_tab = pd.concat(tabs, ignore_index=True)
@@ -387,45 +445,83 @@ def run_study(
         seed = p.seed + i
         for model in MODELS:
             bb = build_backbone(arch, pretrained=model == "pretrained", seed=seed, resnet18_weights=p.resnet18_weights)
-            weights[model] = bb.weights if model == "pretrained" else (
-                f"random initialisation (seeds {p.seed}..{p.seed + p.n_seeds - 1}; batch-norm statistics "
-                f"from up to {p.bn_calibration_frames} training frames)")
+            weights[model] = (
+                bb.weights
+                if model == "pretrained"
+                else (
+                    f"random initialisation (seeds {p.seed}..{p.seed + p.n_seeds - 1}; batch-norm statistics "
+                    f"from up to {p.bn_calibration_frames} training frames)"
+                )
+            )
             if model == "pretrained" and pretrained_feats is not None:
                 feats = pretrained_feats  # the same frozen ImageNet body for every seed
             else:
-                feats = _features(bb, frames, folders, image_size=p.image_size, rate_hz=p.sample_rate_hz,
-                                  batch_size=p.batch_size, cache_dir=cache_dir if p.cache_features else None,
-                                  progress=progress, device=device,
-                                  calibration=None if bb.pretrained else calibration_rows(train, p.bn_calibration_frames))
+                feats = _features(
+                    bb,
+                    frames,
+                    folders,
+                    image_size=p.image_size,
+                    rate_hz=p.sample_rate_hz,
+                    batch_size=p.batch_size,
+                    cache_dir=cache_dir if p.cache_features else None,
+                    progress=progress,
+                    device=device,
+                    calibration=None if bb.pretrained else calibration_rows(train, p.bn_calibration_frames),
+                )
                 if model == "pretrained":
                     pretrained_feats = feats
-            head = fit_head(feats[train], y_train, n_classes=len(classes), epochs=p.head_epochs,
-                            learning_rate=p.head_learning_rate, batch_size=p.head_batch_size, seed=seed,
-                            weight_decay=p.head_weight_decay, balance_classes=p.balance_classes, device=device)
+            head = fit_head(
+                feats[train],
+                y_train,
+                n_classes=len(classes),
+                epochs=p.head_epochs,
+                learning_rate=p.head_learning_rate,
+                batch_size=p.head_batch_size,
+                seed=seed,
+                weight_decay=p.head_weight_decay,
+                balance_classes=p.balance_classes,
+                device=device,
+            )
             pred_idx = np.full(len(frames), -1, np.int64)
             if images is not None:
                 lr = p.finetune_learning_rate if model == "pretrained" else p.scratch_learning_rate
-                net = fine_tune(bb, head, images[sub_train], y_train, image_size=p.image_size, epochs=p.finetune_epochs,
-                                learning_rate=lr, batch_size=p.finetune_batch_size, seed=seed,
-                                weight_decay=p.head_weight_decay, balance_classes=p.balance_classes, device=device,
-                                progress=progress)
-                pred_idx[eval_rows] = predict_images(net, images[sub_eval], image_size=p.image_size, batch_size=p.batch_size)
+                net = fine_tune(
+                    bb,
+                    head,
+                    images[sub_train],
+                    y_train,
+                    image_size=p.image_size,
+                    epochs=p.finetune_epochs,
+                    learning_rate=lr,
+                    batch_size=p.finetune_batch_size,
+                    seed=seed,
+                    weight_decay=p.head_weight_decay,
+                    balance_classes=p.balance_classes,
+                    device=device,
+                    progress=progress,
+                )
+                pred_idx[eval_rows] = predict_images(
+                    net, images[sub_eval], image_size=p.image_size, batch_size=p.batch_size
+                )
             else:
                 pred_idx[eval_rows] = predict_head(head, feats[eval_rows])
             pred = np.array([classes[k] if k >= 0 else "" for k in pred_idx], dtype=object)
             summ, lead_tab, spurious = _evaluate(frames, pred, classes, p)
             found = lead_tab[~lead_tab["missed"]]["lead_s"]
-            rows.append({
-                "seed": seed, "model": model,
-                "overall_accuracy": summ["test_overall"]["accuracy"],
-                "steady_state_accuracy": summ["test_steady"]["accuracy"],
-                "new_building_accuracy": summ["new_building_overall"]["accuracy"],
-                "new_building_steady_state_accuracy": summ["new_building_steady"]["accuracy"],
-                "lead_time_mean_s": float(found.mean()) if len(found) else float("nan"),
-                "missed_transitions": int(lead_tab["missed"].sum()),
-                "spurious_switches": int(spurious),
-                "n_transitions": int(len(lead_tab)),
-            })
+            rows.append(
+                {
+                    "seed": seed,
+                    "model": model,
+                    "overall_accuracy": summ["test_overall"]["accuracy"],
+                    "steady_state_accuracy": summ["test_steady"]["accuracy"],
+                    "new_building_accuracy": summ["new_building_overall"]["accuracy"],
+                    "new_building_steady_state_accuracy": summ["new_building_steady"]["accuracy"],
+                    "lead_time_mean_s": float(found.mean()) if len(found) else float("nan"),
+                    "missed_transitions": int(lead_tab["missed"].sum()),
+                    "spurious_switches": int(spurious),
+                    "n_transitions": int(len(lead_tab)),
+                }
+            )
             if i == 0:
                 preds[model], leads[model], summaries[model] = pred, lead_tab, summ
         if on_seed is not None:
@@ -441,15 +537,24 @@ def run_study(
         pred_table[f"filtered_{model}"] = filt
     agree = frames.loc[train, MODE].astype(str).to_numpy() == frames.loc[train, MANUAL].to_numpy()
     return VisionResults(
-        classes=classes, architecture=arch, weights=weights,
+        classes=classes,
+        architecture=arch,
+        weights=weights,
         roles=dict(sorted({str(s): str(r) for s, r in frames.groupby(SUBJECT)[ROLE].first().items()}.items())),
-        per_seed=per_seed, predictions=pred_table.reset_index(drop=True), lead_tables=leads, summaries=summaries,
-        stats=compare_arms(per_seed, alpha=p.alpha), frames=frames, n_train_frames=int(train.sum()),
+        per_seed=per_seed,
+        predictions=pred_table.reset_index(drop=True),
+        lead_tables=leads,
+        summaries=summaries,
+        stats=compare_arms(per_seed, alpha=p.alpha),
+        frames=frames,
+        n_train_frames=int(train.sum()),
         label_agreement=float(agree.mean()),
     )
 
 
-def example_rows(predictions: pd.DataFrame, classes: Sequence[str], n_per_class: int, *, model: str = "pretrained") -> pd.DataFrame:
+def example_rows(
+    predictions: pd.DataFrame, classes: Sequence[str], n_per_class: int, *, model: str = "pretrained"
+) -> pd.DataFrame:
     """Evenly spaced steady-state frames of the test subject per actual class (for the example-frames figure)."""
     test = predictions[(predictions[ROLE] == "test") & ~predictions[MANUAL_TRANSITION].astype(bool)]
     picks = []
@@ -479,4 +584,3 @@ def compare_arms(per_seed: pd.DataFrame, *, alpha: float = 0.05) -> dict[str, di
         except ValueError as err:
             out[measure] = {"test": "paired t-test", "error": str(err), "n": int(ok.sum())}
     return out
-

@@ -96,7 +96,9 @@ def fit_head(
     x = torch.as_tensor(np.asarray(features, np.float32))
     y = torch.as_tensor(np.asarray(labels, np.int64))
     if x.ndim != 2 or y.shape != (x.shape[0],) or x.shape[0] == 0:
-        raise ValueError(f"features (N, D) and labels (N,) with N > 0 are required, got {tuple(x.shape)} and {tuple(y.shape)}")
+        raise ValueError(
+            f"features (N, D) and labels (N,) with N > 0 are required, got {tuple(x.shape)} and {tuple(y.shape)}"
+        )
     if int(y.min()) < 0 or int(y.max()) >= n_classes:
         raise ValueError(f"labels must lie in 0..{n_classes - 1}")
     torch.manual_seed(seed)
@@ -195,7 +197,7 @@ def predict_images(
     """Class index per frame of an ``(N, H, W, 3)`` uint8 array."""
     dev = next(model.parameters()).device
     out: Sequence[np.ndarray] = [
-        model.eval()(preprocess(frames[i:i + batch_size], image_size).to(dev)).argmax(dim=1).cpu().numpy()
+        model.eval()(preprocess(frames[i : i + batch_size], image_size).to(dev)).argmax(dim=1).cpu().numpy()
         for i in range(0, len(frames), batch_size)
     ]
     return np.concatenate(out) if out else np.zeros(0, np.int64)

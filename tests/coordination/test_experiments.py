@@ -16,8 +16,9 @@ from analysis.coordination.splits import Part, subject_split
 from analysis.coordination.summary import compare, level_tests
 from analysis.io.constants import JOINTS, kinematics_columns
 
-TRAIN = dict(window=4, hidden_size=4, num_layers=1, learning_rate=1e-2, batch_size=256, epochs=1, eval_every=1,
-             train_stride=2)
+TRAIN = dict(
+    window=4, hidden_size=4, num_layers=1, learning_rate=1e-2, batch_size=256, epochs=1, eval_every=1, train_stride=2
+)
 
 
 def kin(n, seed, speed=1.0):
@@ -72,8 +73,11 @@ def test_linear_baseline_recovers_a_linear_map():
         df[("jRightKnee", "Sagittal")] = 0.5 * df[("jLeftKnee", "Sagittal")] - 0.2 * df[("jLeftHip", "Frontal")]
         df[("jRightAnkle", "Sagittal")] = df[("jLeftAnkle", "Sagittal")] + 3.0
     # normalise all trials to the same extremes so that per-trial scaling keeps the map linear
-    c = Cohort(pd.DataFrame({"subject": ["a", "b", "c"], "activity": "stairs", "trial": "1", "group": "stairs"}),
-               frames, "synthetic cohort")
+    c = Cohort(
+        pd.DataFrame({"subject": ["a", "b", "c"], "activity": "stairs", "trial": "1", "group": "stairs"}),
+        frames,
+        "synthetic cohort",
+    )
     art, net = fit_linear(frames[:2], input_channels=INPUT_SETS["full_body"], window=3)
     table, _ = evaluate(art, c, [Part(2)], net=net, eval_input_scaling="training")
     assert table["pcc"].min() > 0.95
@@ -88,10 +92,21 @@ def test_summaries_skip_tests_without_pairs():
 
 
 def test_chapter_metrics_have_the_contract_keys(cohort):
-    P = types.SimpleNamespace(repeats=2, seed=1, val_fraction=0.3, eval_input_scaling="per_trial", progress=False,
-                              training=types.SimpleNamespace(model_dump=lambda: TRAIN), tost_low_deg=-3.0,
-                              tost_high_deg=3.0, alpha=0.05, data_subjects=[1], data_percent=[50.0, 100.0],
-                              baselines=["linear"], mlp_hidden=[4])
+    P = types.SimpleNamespace(
+        repeats=2,
+        seed=1,
+        val_fraction=0.3,
+        eval_input_scaling="per_trial",
+        progress=False,
+        training=types.SimpleNamespace(model_dump=lambda: TRAIN),
+        tost_low_deg=-3.0,
+        tost_high_deg=3.0,
+        alpha=0.05,
+        data_subjects=[1],
+        data_percent=[50.0, 100.0],
+        baselines=["linear"],
+        mlp_hidden=[4],
+    )
     exp1, _ = chapter.experiment_activity(cohort, P)
     sensors = chapter.experiment_sensors(cohort, P)
     ablation = chapter.experiment_ablation(cohort, P)
@@ -99,9 +114,22 @@ def test_chapter_metrics_have_the_contract_keys(cohort):
     by_n, by_p = chapter.experiment_data(cohort, P)
     assert set(by_n.activity) == {"stairs"} and set(by_p.percent) == {50.0, 100.0}
     base = chapter.experiment_baselines(cohort, P)
-    m = chapter.chapter_metrics(P, exp1=exp1, exp1_subject=None, sensors=sensors, ablation=ablation, by_n=by_n,
-                                by_p=by_p, baselines=base, search=None, best=None, real=None, real_info=None,
-                                model_meta={"best_epoch": 1}, data_source="synthetic cohort")
+    m = chapter.chapter_metrics(
+        P,
+        exp1=exp1,
+        exp1_subject=None,
+        sensors=sensors,
+        ablation=ablation,
+        by_n=by_n,
+        by_p=by_p,
+        baselines=base,
+        search=None,
+        best=None,
+        real=None,
+        real_info=None,
+        model_meta={"best_epoch": 1},
+        data_source="synthetic cohort",
+    )
     for key in ("rmse_deg", "pcc", "rom_deg", "percent_rom_error"):
         assert set(m[key]) == {"flat", "stairs", "champ"} and set(m[key]["flat"]) == {"knee", "ankle"}
     assert {"p_lower", "p_upper", "ci90", "equivalent"} <= set(m["sensor_tost"]["flat"])
@@ -124,8 +152,14 @@ def test_real_mocap_channels_exclude_targets_and_incomplete_joints():
 
 def test_real_mocap_folds_leave_groups_out():
     frames = [kin(200, s) for s in range(4)]
-    idx = pd.DataFrame({"subject": "x", "activity": ["walk", "walk", "run", "run"], "trial": list("abcd"),
-                        "style": ["s1", "s2", "s1", "s2"]})
+    idx = pd.DataFrame(
+        {
+            "subject": "x",
+            "activity": ["walk", "walk", "run", "run"],
+            "trial": list("abcd"),
+            "style": ["s1", "s2", "s1", "s2"],
+        }
+    )
     idx["group"] = idx["activity"]
     idx["fold_group"] = idx["style"]
     c = Cohort(idx, frames, "real public mocap")
@@ -137,16 +171,30 @@ def test_real_mocap_folds_leave_groups_out():
 def test_search_space_and_best_setting():
     space = search.tune_space({"window": [5, 10], "learning_rate": [1e-4, 1e-2], "batch_size": [64]}, "window")
     assert space["window"] == {"grid_search": [5, 10]}
-    res = pd.DataFrame({"window": [10, 5], "learning_rate": [0.003, 0.01], "val_rmse_deg": [4.0, 5.0],
-                        "test_rmse_deg": [4.2, 5.1], "seconds": [1.0, 1.0]})
+    res = pd.DataFrame(
+        {
+            "window": [10, 5],
+            "learning_rate": [0.003, 0.01],
+            "val_rmse_deg": [4.0, 5.0],
+            "test_rmse_deg": [4.2, 5.1],
+            "seconds": [1.0, 1.0],
+        }
+    )
     best = search.best_setting(res, {"window": 20, "epochs": 7}, {"train_stride": 8})
     assert best == {"window": 10, "epochs": 7, "train_stride": 8, "learning_rate": 0.003}
 
 
 def test_data_experiment_is_skipped_with_a_single_stairs_subject():
     c = tiny_cohort(per_group=1)
-    P = types.SimpleNamespace(repeats=1, seed=0, val_fraction=0.3, eval_input_scaling="per_trial", progress=False,
-                              training=types.SimpleNamespace(model_dump=lambda: TRAIN), data_subjects=[1],
-                              data_percent=[100.0])
+    P = types.SimpleNamespace(
+        repeats=1,
+        seed=0,
+        val_fraction=0.3,
+        eval_input_scaling="per_trial",
+        progress=False,
+        training=types.SimpleNamespace(model_dump=lambda: TRAIN),
+        data_subjects=[1],
+        data_percent=[100.0],
+    )
     by_n, by_p = chapter.experiment_data(c, P)
     assert by_n.empty and by_p.empty and "n_subjects" in by_n.columns and "percent" in by_p.columns

@@ -32,13 +32,14 @@ def toy_trial(n=900, phase=0.0, amp=1.0, offset=0.0, rate_hz=60.0):
 
 # -- windowing -----------------------------------------------------------------------------------
 
+
 def test_sliding_windows_is_a_view_aligned_with_targets():
     x = np.arange(40.0).reshape(20, 2)
     w = sliding_windows(x, 5)
     assert w.shape == (16, 5, 2) and np.shares_memory(w, x) and not w.flags.writeable
     y = window_targets(x, 5)
     for i in range(16):
-        np.testing.assert_array_equal(w[i], x[i:i + 5])
+        np.testing.assert_array_equal(w[i], x[i : i + 5])
         assert y[i].tolist() == x[i + 4].tolist()  # the target is the window's last frame: no future frame
 
 
@@ -73,11 +74,13 @@ def test_window_longer_than_trial_gives_no_window():
 
 # -- scalers -------------------------------------------------------------------------------------
 
+
 def test_scalers_come_from_training_trials_only():
     train = [toy_trial(300, amp=1.0), toy_trial(300, amp=2.0, offset=5.0)]
     val = [toy_trial(300, amp=10.0, offset=-50.0)]
-    art = fit_coordination_model(train, val, input_channels=IN, window=3, hidden_size=4, num_layers=1,
-                                 batch_size=512, epochs=1)
+    art = fit_coordination_model(
+        train, val, input_channels=IN, window=3, hidden_size=4, num_layers=1, batch_size=512, epochs=1
+    )
     x_train = [df.loc[:, IN].to_numpy() for df in train]
     y_train = [df.loc[:, list(TARGET_CHANNELS)].to_numpy() for df in train]
     expected_in = MinMaxScaler.from_trials(x_train)
@@ -98,6 +101,7 @@ def test_missing_input_channel_names_the_trial():
 
 
 # -- splits --------------------------------------------------------------------------------------
+
 
 def cohort_index():
     rows = [(f"C{i:03d}", "corridor_walking") for i in range(1, 5)]
@@ -156,12 +160,23 @@ def test_part_slices_by_fraction():
 
 # -- training ------------------------------------------------------------------------------------
 
+
 def test_tiny_model_overfits_and_beats_the_untrained_network():
     train = [toy_trial(600, phase=p) for p in (0.0, 0.7)]
-    kw = dict(input_channels=IN, window=8, hidden_size=16, num_layers=1, learning_rate=1e-2, batch_size=128,
-              noise_std=0.0, seed=0, eval_every=5)
-    untrained = fit_coordination_model(train, train, epochs=1, learning_rate=1e-9,
-                                       **{k: v for k, v in kw.items() if k != "learning_rate"})
+    kw = dict(
+        input_channels=IN,
+        window=8,
+        hidden_size=16,
+        num_layers=1,
+        learning_rate=1e-2,
+        batch_size=128,
+        noise_std=0.0,
+        seed=0,
+        eval_every=5,
+    )
+    untrained = fit_coordination_model(
+        train, train, epochs=1, learning_rate=1e-9, **{k: v for k, v in kw.items() if k != "learning_rate"}
+    )
     art = fit_coordination_model(train, train, epochs=40, **kw)
     assert art.meta["best_val_rmse_deg"] < 3.0 < untrained.meta["best_val_rmse_deg"]
     pred = predict_trial(art, train[0])
@@ -171,8 +186,7 @@ def test_tiny_model_overfits_and_beats_the_untrained_network():
 
 def test_best_validation_epoch_is_kept_and_training_is_deterministic(tmp_path):
     train, val = [toy_trial(300)], [toy_trial(300, phase=0.5)]
-    kw = dict(input_channels=IN, window=4, hidden_size=8, num_layers=1, batch_size=64, epochs=6, eval_every=2,
-              seed=3)
+    kw = dict(input_channels=IN, window=4, hidden_size=8, num_layers=1, batch_size=64, epochs=6, eval_every=2, seed=3)
     a = fit_coordination_model(train, val, **kw)
     b = fit_coordination_model(train, val, **kw)
     hist = np.array(a.meta["history"])
@@ -194,16 +208,17 @@ def test_best_validation_epoch_is_kept_and_training_is_deterministic(tmp_path):
 
 def test_prediction_is_causal():
     train = [toy_trial(300)]
-    art = fit_coordination_model(train, [], input_channels=IN, window=5, hidden_size=4, num_layers=1,
-                                 batch_size=64, epochs=1)
+    art = fit_coordination_model(
+        train, [], input_channels=IN, window=5, hidden_size=4, num_layers=1, batch_size=64, epochs=1
+    )
     df = toy_trial(200)
     p1 = predict_trial(art, df, eval_input_scaling="training")
     changed = df.copy()
     changed.iloc[150:, :] += 50.0  # future frames change
     p2 = predict_trial(art, changed, eval_input_scaling="training")
     assert p1.index[0] == df.index[4]  # the first prediction is at the first complete window's last frame
-    pd.testing.assert_frame_equal(p1.loc[:df.index[149]], p2.loc[:df.index[149]])
-    assert not p1.loc[df.index[150]:].equals(p2.loc[df.index[150]:])
+    pd.testing.assert_frame_equal(p1.loc[: df.index[149]], p2.loc[: df.index[149]])
+    assert not p1.loc[df.index[150] :].equals(p2.loc[df.index[150] :])
 
 
 def test_input_sets_match_the_dissertation():
@@ -220,7 +235,7 @@ def test_batches_equal_materialised_windows_for_column_major_frames():
     frames = np.concatenate([x, x[:30] + 1.0])
     targets = np.concatenate([y, y[:30]])
     starts = wt.starts.numpy()
-    expected = np.stack([frames[s:s + 4] for s in starts])
+    expected = np.stack([frames[s : s + 4] for s in starts])
     np.testing.assert_allclose(xb.numpy(), expected, rtol=1e-6)
     np.testing.assert_allclose(yb.numpy(), targets[starts + 3], rtol=1e-6)
     assert len(wt) == (40 - 3) + (30 - 3)  # windows never straddle the two trials

@@ -40,7 +40,12 @@ def test_trial_keeps_ids_as_strings_and_reports_shape():
     "mutate, match",
     [
         (lambda k: k.set_axis(pd.Index(k.index, name="t"), axis=0), "index must be named"),
-        (lambda k: k.set_axis(pd.MultiIndex.from_tuples([("jKnee", "Sagittal")] * k.shape[1], names=["joint", "plane"]), axis=1), "non-canonical"),
+        (
+            lambda k: k.set_axis(
+                pd.MultiIndex.from_tuples([("jKnee", "Sagittal")] * k.shape[1], names=["joint", "plane"]), axis=1
+            ),
+            "non-canonical",
+        ),
         (lambda k: k.set_axis(pd.Index(np.r_[0.0, 0.0, k.index[2:]], name="time_s"), axis=0), "duplicated"),
         (lambda k: k.set_axis(list(range(k.shape[1])), axis=1), "MultiIndex"),
     ],
@@ -59,7 +64,9 @@ def test_trial_refuses_unknown_data_source_and_bad_labels():
 
 def test_check_timestamps_messages():
     check_timestamps(np.arange(10) / 60, "ok.csv", nominal_rate_hz=60)
-    with pytest.raises(DataFormatError, match=r"x\.csv: line 5: expected timestamps strictly increasing, found .*decreasing"):
+    with pytest.raises(
+        DataFormatError, match=r"x\.csv: line 5: expected timestamps strictly increasing, found .*decreasing"
+    ):
         check_timestamps(np.array([0, 1, 2, 1.5]), "x.csv", first_row=2, row_label="line")
     with pytest.raises(DataFormatError, match=r"frame 1: expected finite"):
         check_timestamps(np.array([0, np.nan]), "x.csv")
@@ -80,8 +87,11 @@ class _Toy(Dataset):
         super().__init__()
 
     def create_index(self):
-        rows = [{"subject": f"{s:02d}", "activity": a, "trial": "1", "path": f"{s}/{a}"}
-                for s in range(1, self.n_subjects + 1) for a in ("walk", "stairs")]
+        rows = [
+            {"subject": f"{s:02d}", "activity": a, "trial": "1", "path": f"{s}/{a}"}
+            for s in range(1, self.n_subjects + 1)
+            for a in ("walk", "stairs")
+        ]
         return pd.DataFrame(rows)
 
     def _load_trial(self, row):

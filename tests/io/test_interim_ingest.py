@@ -22,8 +22,9 @@ def _sha(p):
 
 def test_parquet_round_trip_keeps_everything(tmp_path):
     trial = gait_trial(duration_s=2)
-    trial.labels = pd.DataFrame({"terrain": ["flat"] * trial.n_frames, "right_heel_strike": False},
-                                index=trial.kinematics.index)
+    trial.labels = pd.DataFrame(
+        {"terrain": ["flat"] * trial.n_frames, "right_heel_strike": False}, index=trial.kinematics.index
+    )
     trial.metadata["recording_date"] = pd.Timestamp("2023-05-01")
     back = read_trial_parquet(write_trial_parquet(trial, tmp_path / "a" / "t.parquet"))
     pd.testing.assert_frame_equal(back.kinematics, trial.kinematics)
@@ -61,7 +62,9 @@ def test_qc_counts_missing_values_gaps_and_rate():
 def _lab_source(root, n_subjects=2):
     for s in range(n_subjects):
         for a, act in enumerate(("walk", "stairs")):
-            write_lab_trial(gait_trial(duration_s=3, seed=10 * s + a, subject=f"P{s:02d}", activity=act, trial="01"), root)
+            write_lab_trial(
+                gait_trial(duration_s=3, seed=10 * s + a, subject=f"P{s:02d}", activity=act, trial="01"), root
+            )
     return root
 
 
@@ -69,8 +72,14 @@ def test_ingest_lab_source_writes_interim_index_and_qc_without_touching_raw(tmp_
     raw = _lab_source(tmp_path / "raw" / "lab")
     before = {p: _sha(p) for p in raw.rglob("*") if p.is_file()}
     out = tmp_path / "interim"
-    table = ingest_source("lab", {"layout": "lab", "root": str(raw), "data_source": "user data"},
-                          out_root=out, max_trials=None, on_error="raise", gap_factor=1.5)
+    table = ingest_source(
+        "lab",
+        {"layout": "lab", "root": str(raw), "data_source": "user data"},
+        out_root=out,
+        max_trials=None,
+        on_error="raise",
+        gap_factor=1.5,
+    )
     assert len(table) == 4 and (table["status"] == "ok").all()
     assert set(table["data_source"]) == {"user data"}
     assert {p: _sha(p) for p in raw.rglob("*") if p.is_file()} == before
@@ -89,8 +98,14 @@ def test_ingest_mvnx_source_and_subset_spread(tmp_path):
         for act in ("walk", "run"):
             tr = gait_trial(duration_s=2, seed=s, subject=f"S{s}", activity=act, trial="1")
             write_mvnx(tr, raw / f"S{s}" / act / f"S{s}_{act}_1.mvnx")
-    table = ingest_source("mv", {"layout": "mvnx", "root": str(raw), "data_source": "synthetic cohort"},
-                          out_root=tmp_path / "interim", max_trials=3, on_error="raise", gap_factor=1.5)
+    table = ingest_source(
+        "mv",
+        {"layout": "mvnx", "root": str(raw), "data_source": "synthetic cohort"},
+        out_root=tmp_path / "interim",
+        max_trials=3,
+        on_error="raise",
+        gap_factor=1.5,
+    )
     assert len(table) == 3 and set(table["data_source"]) == {"synthetic cohort"}
 
 
@@ -109,14 +124,26 @@ def test_ingest_stops_on_a_bad_file_or_records_it_when_asked(tmp_path):
 
 def test_ingest_refuses_a_missing_root(tmp_path):
     with pytest.raises(FileNotFoundError, match="does not exist"):
-        ingest_source("x", {"layout": "lab", "root": str(tmp_path / "nope")}, out_root=tmp_path, max_trials=None,
-                      on_error="raise", gap_factor=1.5)
+        ingest_source(
+            "x",
+            {"layout": "lab", "root": str(tmp_path / "nope")},
+            out_root=tmp_path,
+            max_trials=None,
+            on_error="raise",
+            gap_factor=1.5,
+        )
 
 
 @pytest.mark.realdata
 def test_ingest_public_mocap(shared_data_dir, tmp_path):
-    table = ingest_source("public_mocap", {"layout": "public_mocap", "root": str(shared_data_dir / "mocap")},
-                          out_root=tmp_path, max_trials=10, on_error="raise", gap_factor=1.5)
+    table = ingest_source(
+        "public_mocap",
+        {"layout": "public_mocap", "root": str(shared_data_dir / "mocap")},
+        out_root=tmp_path,
+        max_trials=10,
+        on_error="raise",
+        gap_factor=1.5,
+    )
     assert len(table) == 10 and (table["data_source"] == "real public mocap").all()
     assert "collection" in table.columns and table["collection"].nunique() >= 2
     assert (table["missing_pct"] == 0).all()

@@ -93,10 +93,19 @@ def test_bag_uses_attrs_start_and_header_stamps(tmp_path, streams):
 def test_bag_tf_messages_pick_child_frames(tmp_path, streams):
     est, truth = streams
     path = tmp_path / "tf.bag"
-    write_pose_bag(path, est, truth, estimate_topic="/tf", truth_topic="/tf", msgtype="TFMessage",
-                   child_frame_ids=("device", "vicon_tablet"), start_time_s=START)
-    out = read_pose_bag(path, estimate_topic="/tf", truth_topic="/tf", estimate_frame="device",
-                        truth_frame="vicon_tablet")
+    write_pose_bag(
+        path,
+        est,
+        truth,
+        estimate_topic="/tf",
+        truth_topic="/tf",
+        msgtype="TFMessage",
+        child_frame_ids=("device", "vicon_tablet"),
+        start_time_s=START,
+    )
+    out = read_pose_bag(
+        path, estimate_topic="/tf", truth_topic="/tf", estimate_frame="device", truth_frame="vicon_tablet"
+    )
     np.testing.assert_array_equal(out.estimate.to_numpy(), est.to_numpy())
     np.testing.assert_array_equal(out.truth.to_numpy(), truth.to_numpy())
     assert out.truth.attrs["child_frame_id"] == "vicon_tablet"
@@ -129,8 +138,13 @@ def make_bag(path: Path, topics: dict[str, tuple[str, list]]) -> None:
 def test_bag_wrong_type_and_empty_topic(tmp_path):
     store = get_typestore(Stores.ROS1_NOETIC)
     path = tmp_path / "odd.bag"
-    make_bag(path, {"/chatter": ("std_msgs/msg/String", [store.types["std_msgs/msg/String"](data="hi")]),
-                    "/empty": ("geometry_msgs/msg/PoseStamped", [])})
+    make_bag(
+        path,
+        {
+            "/chatter": ("std_msgs/msg/String", [store.types["std_msgs/msg/String"](data="hi")]),
+            "/empty": ("geometry_msgs/msg/PoseStamped", []),
+        },
+    )
     with pytest.raises(DataFormatError) as e:
         read_pose_bag(path, estimate_topic="/chatter")
     assert e.value.where == "topic '/chatter'" and "PoseStamped" in e.value.expected
@@ -144,20 +158,31 @@ def test_bag_unset_and_repeated_stamps(tmp_path):
     T = store.types
 
     def pose(sec):
-        header = T["std_msgs/msg/Header"](seq=0, stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=0),
-                                          frame_id="world")
-        p = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
-                                        orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
+        header = T["std_msgs/msg/Header"](
+            seq=0, stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=0), frame_id="world"
+        )
+        p = T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        )
         return T["geometry_msgs/msg/PoseStamped"](header=header, pose=p)
 
     path = tmp_path / "stamps.bag"
-    make_bag(path, {"/unset": ("geometry_msgs/msg/PoseStamped", [pose(0), pose(0)]),
-                    "/dup": ("geometry_msgs/msg/PoseStamped", [pose(5), pose(6), pose(6)])})
+    make_bag(
+        path,
+        {
+            "/unset": ("geometry_msgs/msg/PoseStamped", [pose(0), pose(0)]),
+            "/dup": ("geometry_msgs/msg/PoseStamped", [pose(5), pose(6), pose(6)]),
+        },
+    )
     with pytest.raises(DataFormatError, match="'/unset' message 0: expected a set header stamp"):
         read_pose_bag(path, estimate_topic="/unset")
     assert len(read_pose_bag(path, estimate_topic="/unset", time_source="bag").estimate) == 2
-    with pytest.raises(DataFormatError, match=r"'/dup' message 2: expected header stamps strictly increasing.*"
-                                              r"\(duplicated\)"):
+    with pytest.raises(
+        DataFormatError,
+        match=r"'/dup' message 2: expected header stamps strictly increasing.*"
+        r"\(duplicated\)",
+    ):
         read_pose_bag(path, estimate_topic="/dup")
 
 
@@ -225,12 +250,22 @@ def test_csv_status_filtering_and_counters(tmp_path, caplog):
     [
         (3, "1,1489000000,10000000,0.1,0.2,0.3,0,0,0,1", "line 3", "11 comma-separated values", "10 values"),
         (3, "1,1489000000,10000000,0.1,abc,0.3,0,0,0,1,2", "line 3, column 'ty'", "a number", "'abc'"),
-        (3, "1,1489000000,1.5e9,0.1,0.2,0.3,0,0,0,1,2", "line 3, column 'nsecs'", "an integer in [0, 1e9)",
-         "1500000000"),
+        (
+            3,
+            "1,1489000000,1.5e9,0.1,0.2,0.3,0,0,0,1,2",
+            "line 3, column 'nsecs'",
+            "an integer in [0, 1e9)",
+            "1500000000",
+        ),
         (5, "1,1488999999,0,0.2,0.2,0.3,0,0,0,1,5", "line 5", "time (secs + nsecs) strictly increasing", "decreasing"),
         (5, "1,1489000000,10000000,0.2,0.2,0.3,0,0,0,1,5", "line 5", "strictly increasing", "duplicated"),
-        (5, "1,1489000000,30000000,0.2,0.2,0.3,0,0,0,1,1", "line 5, column 'counter'",
-         "a counter larger than the previous row's", "1 after 3 (a jump backwards)"),
+        (
+            5,
+            "1,1489000000,30000000,0.2,0.2,0.3,0,0,0,1,1",
+            "line 5, column 'counter'",
+            "a counter larger than the previous row's",
+            "1 after 3 (a jump backwards)",
+        ),
         (5, "1,1489000000,30000000,0.2,0.2,0.3,0,0,0,0.5,5", "line 5", "a unit quaternion", "norm 0.5"),
     ],
 )

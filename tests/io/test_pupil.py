@@ -43,8 +43,11 @@ def frame_number(img: np.ndarray) -> int:
 
 
 def tree_hash(folder: Path) -> dict[str, str]:
-    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
 
 
 def pupil_times(n: int, gap_at: int | None = None, gap_s: float = 1.5) -> np.ndarray:
@@ -61,8 +64,13 @@ GAP_AT = 50
 @pytest.fixture(scope="module")
 def recording(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("pupil") / "rec"
-    write_pupil_recording(folder, (numbered_frame(i) for i in range(N)), pupil_times(N, GAP_AT),
-                          start_time_system_s=SYSTEM_START, start_time_synced_s=SYNCED_START)
+    write_pupil_recording(
+        folder,
+        (numbered_frame(i) for i in range(N)),
+        pupil_times(N, GAP_AT),
+        start_time_system_s=SYSTEM_START,
+        start_time_synced_s=SYNCED_START,
+    )
     return folder
 
 
@@ -135,8 +143,14 @@ def test_sequential_access_decodes_forward_without_seeking(recording):
 def test_solid_colour_frames_mpeg4(tmp_path):
     colours = [(255, 0, 0), (0, 255, 0), (0, 0, 255), (200, 200, 30), (10, 120, 240), (90, 90, 90)]
     frames = [np.tile(np.array(c, np.uint8), (48, 64, 1)) for c in colours]
-    write_pupil_recording(tmp_path, iter(frames), 10.0 + np.arange(6) / 30, start_time_system_s=0.0,
-                          start_time_synced_s=10.0, codec="mpeg4")
+    write_pupil_recording(
+        tmp_path,
+        iter(frames),
+        10.0 + np.arange(6) / 30,
+        start_time_system_s=0.0,
+        start_time_synced_s=10.0,
+        codec="mpeg4",
+    )
     with av.open(str(tmp_path / "world.mp4")) as c:
         assert c.streams.video[0].codec_context.name == "mpeg4"
     video = read_pupil(tmp_path)
@@ -178,8 +192,13 @@ def test_export_folder_uses_recording_info(rec_copy):
 
 def test_writer_refuses_count_mismatch_and_leaves_nothing(tmp_path):
     with pytest.raises(ValueError, match="3 frames but 4 timestamps"):
-        write_pupil_recording(tmp_path / "r", (numbered_frame(i) for i in range(3)), np.arange(4.0),
-                              start_time_system_s=0.0, start_time_synced_s=0.0)
+        write_pupil_recording(
+            tmp_path / "r",
+            (numbered_frame(i) for i in range(3)),
+            np.arange(4.0),
+            start_time_system_s=0.0,
+            start_time_synced_s=0.0,
+        )
     assert list((tmp_path / "r").iterdir()) == []
 
 
@@ -322,8 +341,11 @@ def test_duplicated_timestamps(rec_copy):
     t = np.load(rec_copy / "world_timestamps.npy")
     t[10] = t[9]
     np.save(rec_copy / "world_timestamps.npy", t)
-    with pytest.raises(DataFormatError, match=r"world_timestamps.npy: element 10: expected timestamps strictly "
-                                              r"increasing, found .* \(duplicated\)"):
+    with pytest.raises(
+        DataFormatError,
+        match=r"world_timestamps.npy: element 10: expected timestamps strictly "
+        r"increasing, found .* \(duplicated\)",
+    ):
         read_pupil(rec_copy)
 
 

@@ -19,8 +19,9 @@ def walk(x0: float, x1: float, y: float, duration_s: float, *, offset_m: float =
     """A straight walk at height 0.4 m, as a pose frame (``offset_m`` shifts x: the estimate's error)."""
     t = np.arange(0.0, duration_s, 1.0 / RATE_HZ)
     x = np.linspace(x0, x1, t.size) + offset_m
-    df = pd.DataFrame({"x_m": x, "y_m": y, "z_m": 0.4, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0},
-                      index=pd.Index(t, name="time_s"))
+    df = pd.DataFrame(
+        {"x_m": x, "y_m": y, "z_m": 0.4, "qx": 0.0, "qy": 0.0, "qz": 0.0, "qw": 1.0}, index=pd.Index(t, name="time_s")
+    )
     df.attrs["start_time_ns"] = 1_600_000_000 * 10**9
     return df
 
@@ -40,10 +41,19 @@ def write_course(root: Path, design: list[dict]) -> Path:
         write_pose_csv(folder / f"{stem}_tango.csv", est)
         write_pose_csv(folder / f"{stem}_vicon.csv", truth)
         (folder / f"{stem}_scene.json").write_text(json.dumps({"scene": scene, "info": {}}))
-        files = ";".join(f"course/{d['subject_id']}/{stem}{s}" for s in (".bag", "_tango.csv", "_vicon.csv",
-                                                                           "_scene.json"))
-        rows.append({"subject_id": d["subject_id"], "speed": d["speed"], "map_laps": d["map_laps"],
-                     "trial": d["trial"], "stem": stem, "files": files})
+        files = ";".join(
+            f"course/{d['subject_id']}/{stem}{s}" for s in (".bag", "_tango.csv", "_vicon.csv", "_scene.json")
+        )
+        rows.append(
+            {
+                "subject_id": d["subject_id"],
+                "speed": d["speed"],
+                "map_laps": d["map_laps"],
+                "trial": d["trial"],
+                "stem": stem,
+                "files": files,
+            }
+        )
     pd.DataFrame(rows).to_csv(course / "trials.csv", index=False)
     return course
 
@@ -57,6 +67,9 @@ def course_writer():
 @pytest.fixture
 def tiny_course(tmp_path):
     """2 subjects x 1 map x 2 speeds x 1 trial: a walk from the floor over the stair ascent onto the platform."""
-    design = [{"subject_id": s, "speed": sp, "map_laps": 8, "trial": 1} for s in ("S01", "S02")
-              for sp in ("fast", "comfortable")]
+    design = [
+        {"subject_id": s, "speed": sp, "map_laps": 8, "trial": 1}
+        for s in ("S01", "S02")
+        for sp in ("fast", "comfortable")
+    ]
     return write_course(tmp_path, design)

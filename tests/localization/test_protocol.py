@@ -33,8 +33,8 @@ def test_group_kfold_partitions_the_trials():
     tests = [k for _, test in folds for k in test]
     assert len(folds) == 3 and sorted(tests) == keys
     assert all(not set(tr) & set(te) for tr, te in folds)
-    assert trial_folds(keys, scheme="group_kfold", n_folds=3, seed=1) == folds        # seeded
-    assert len(trial_folds(keys[:2], scheme="group_kfold", n_folds=5)) == 2           # at most one fold per trial
+    assert trial_folds(keys, scheme="group_kfold", n_folds=3, seed=1) == folds  # seeded
+    assert len(trial_folds(keys[:2], scheme="group_kfold", n_folds=5)) == 2  # at most one fold per trial
     with pytest.raises(ValueError, match="at least 2 trials"):
         trial_folds(keys[:1])
     with pytest.raises(ValueError, match="n_folds"):
@@ -43,8 +43,13 @@ def test_group_kfold_partitions_the_trials():
 
 @pytest.fixture
 def prepared(course_writer, tmp_path):
-    design = [{"subject_id": s, "speed": sp, "map_laps": m, "trial": k, "duration_s": 2.0}
-              for s in ("S01", "S02") for m in (1, 8) for sp in ("fast", "comfortable") for k in (1, 2)]
+    design = [
+        {"subject_id": s, "speed": sp, "map_laps": m, "trial": k, "duration_s": 2.0}
+        for s in ("S01", "S02")
+        for m in (1, 8)
+        for sp in ("fast", "comfortable")
+        for k in (1, 2)
+    ]
     course = course_writer(tmp_path, design)
     return [prepare_trial(r, window=5) for r in load_course(course)]
 
@@ -52,10 +57,10 @@ def prepared(course_writer, tmp_path):
 def test_folds_stay_within_subject_and_map(prepared):
     folds = make_folds(prepared, scheme="loto")
     meta = {p.key: (p.rec.subject, p.rec.map) for p in prepared}
-    assert len(folds) == len(prepared)                      # 2 subjects x 2 maps x 4 trials, LOTO
+    assert len(folds) == len(prepared)  # 2 subjects x 2 maps x 4 trials, LOTO
     for f in folds:
         assert {meta[k] for k in (*f.train, *f.test)} == {(f.subject, f.map)}
-        assert len(f.train) == 3                            # both speeds of the same subject and map train
+        assert len(f.train) == 3  # both speeds of the same subject and map train
         assert {k.split("_")[1] for k in f.train} == {"fast", "comfortable"}
 
 
@@ -106,7 +111,7 @@ def test_measures_of_a_walk_onto_the_stairs(tiny_course):
     assert p.truth_labels[0] == "W" and p.truth_labels[-1] == "P"
     res, m = evaluate_labels(p, p.instantaneous_labels, max_lag_s=1.0, alias={"P": "W"})
     assert res["n_true_transitions"] == 2 and res["n_missed"] == 0 and res["n_spurious"] == 0
-    speed = (3.0 - 0.2) / 4.0                                      # m/s of the fixture's walk
+    speed = (3.0 - 0.2) / 4.0  # m/s of the fixture's walk
     assert res["temporal_error_s"] == pytest.approx(0.1 / speed, abs=1.5 / 60)
     assert m.matched["type"].tolist() == ["W->SA", "SA->W"]
     assert 90 < res["rca_percent"] < 100

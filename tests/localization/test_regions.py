@@ -24,8 +24,13 @@ def test_points_on_edges_and_vertices_are_inside_and_just_off_are_not():
 
 def test_concave_polygon_uses_the_even_odd_rule():
     u_shape = [[0, 0], [3, 0], [3, 2], [2, 2], [2, 1], [1, 1], [1, 2], [0, 2]]
-    assert points_in_polygon([0.5, 1.5, 1.5, 2.5, 1.5], [1.5, 1.5, 0.5, 1.5, 1.0], u_shape).tolist() == \
-        [True, False, True, True, True]
+    assert points_in_polygon([0.5, 1.5, 1.5, 2.5, 1.5], [1.5, 1.5, 0.5, 1.5, 1.0], u_shape).tolist() == [
+        True,
+        False,
+        True,
+        True,
+        True,
+    ]
 
 
 def test_course_lookup_on_the_floor_plan():
@@ -67,13 +72,16 @@ def test_non_finite_points_are_outside_and_shapes_are_checked():
         rm.lookup([0.5, 1.0], [5.0])
 
 
-@pytest.mark.parametrize(("regions", "where"), [
-    (None, "key 'regions'"),
-    ([{"label": "W", "polygon": SQUARE, "z_min": 0}], "regions[0]"),
-    ([{"label": "W", "polygon": [[0, 0], [1, 1]], "z_min": 0, "z_max": 1}], "regions[0].polygon"),
-    ([{"label": "W", "polygon": SQUARE, "z_min": 1.0, "z_max": 0.0}], "regions[0].z_min/z_max"),
-    ([{"label": "", "polygon": SQUARE, "z_min": 0.0, "z_max": 0.0}], "regions[0].label"),
-])
+@pytest.mark.parametrize(
+    ("regions", "where"),
+    [
+        (None, "key 'regions'"),
+        ([{"label": "W", "polygon": SQUARE, "z_min": 0}], "regions[0]"),
+        ([{"label": "W", "polygon": [[0, 0], [1, 1]], "z_min": 0, "z_max": 1}], "regions[0].polygon"),
+        ([{"label": "W", "polygon": SQUARE, "z_min": 1.0, "z_max": 0.0}], "regions[0].z_min/z_max"),
+        ([{"label": "", "polygon": SQUARE, "z_min": 0.0, "z_max": 0.0}], "regions[0].label"),
+    ],
+)
 def test_bad_scene_files_name_the_file_and_place(tmp_path, regions, where):
     path = tmp_path / "bad_scene.json"
     path.write_text(json.dumps({"scene": {} if regions is None else {"regions": regions}}))

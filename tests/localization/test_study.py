@@ -18,12 +18,24 @@ def trials_table(n_subjects: int, seed: int = 0) -> pd.DataFrame:
                 for k in (1, 2):
                     rmse = 0.07 + m_eff + rng.normal(0, 0.005)
                     for clf, gain in (("instantaneous", 0.0), ("cnn", 4.0)):
-                        rows.append({"subject": f"S{s}", "map": mp, "speed": sp, "trial": k,
-                                     "key": f"S{s}/{mp}_{sp}_{k}", "classifier": clf, "rmse_m": rmse,
-                                     "rca_percent": 90 - 40 * m_eff + gain + rng.normal(0, 0.5),
-                                     "temporal_error_s": 0.2 - gain / 40 + rng.normal(0, 0.01),
-                                     "max_temporal_error_s": 0.3 + k * 0.01, "n_true_transitions": 8,
-                                     "n_missed": int(mp == "MAP1"), "n_spurious": 2, "duration_s": 60.0})
+                        rows.append(
+                            {
+                                "subject": f"S{s}",
+                                "map": mp,
+                                "speed": sp,
+                                "trial": k,
+                                "key": f"S{s}/{mp}_{sp}_{k}",
+                                "classifier": clf,
+                                "rmse_m": rmse,
+                                "rca_percent": 90 - 40 * m_eff + gain + rng.normal(0, 0.5),
+                                "temporal_error_s": 0.2 - gain / 40 + rng.normal(0, 0.01),
+                                "max_temporal_error_s": 0.3 + k * 0.01,
+                                "n_true_transitions": 8,
+                                "n_missed": int(mp == "MAP1"),
+                                "n_spurious": 2,
+                                "duration_s": 60.0,
+                            }
+                        )
     return pd.DataFrame(rows)
 
 
@@ -53,7 +65,7 @@ def test_statistics_find_the_built_in_effects():
     assert st["anova"]["localization_rmse_m"]["map"]["p"] < 0.001
     assert st["anova"]["localization_rmse_m"]["map"]["dof_between"] == 2
     cmp = st["classifier_comparison"]["rca_percent"]["MAP8"]["fast"]
-    assert cmp["mean_diff"] > 0 and cmp["p"] < 0.05 and cmp["d_z"] > 0          # CNN - instantaneous
+    assert cmp["mean_diff"] > 0 and cmp["p"] < 0.05 and cmp["d_z"] > 0  # CNN - instantaneous
     post = st["posthoc"]["localization_rmse_m"]["map"]
     assert len(post) == 3 and all("p_adj" in r for r in post)
     table = study.statistics_table(st)

@@ -11,8 +11,10 @@ from analysis.localization.transitions import TRANSITION_COLUMNS, detect_transit
 
 def table(*rows) -> pd.DataFrame:
     """Transitions given as (time_s, from, to)."""
-    return pd.DataFrame([{"time_s": t, "from_region": a, "to_region": b, "type": f"{a}->{b}"} for t, a, b in rows],
-                        columns=list(TRANSITION_COLUMNS))
+    return pd.DataFrame(
+        [{"time_s": t, "from_region": a, "to_region": b, "type": f"{a}->{b}"} for t, a, b in rows],
+        columns=list(TRANSITION_COLUMNS),
+    )
 
 
 def test_detect_reports_the_first_sample_of_the_new_label_and_aliases_types():
@@ -20,15 +22,16 @@ def test_detect_reports_the_first_sample_of_the_new_label_and_aliases_types():
     out = detect_transitions(t, ["W", "SA", "SA", "P", "SD", "W"], alias={"P": "W"})
     assert out["time_s"].tolist() == [0.5, 1.5, 2.0, 2.5]
     assert out["type"].tolist() == ["W->SA", "SA->W", "W->SD", "SD->W"]
-    assert out["to_region"].tolist() == ["SA", "P", "SD", "W"]      # matching keeps the raw labels
+    assert out["to_region"].tolist() == ["SA", "P", "SD", "W"]  # matching keeps the raw labels
     assert detect_transitions([0.0, 1.0], ["W", "W"]).empty
     with pytest.raises(ValueError, match="strictly increasing"):
         detect_transitions([0.0, 0.0], ["W", "SA"])
 
 
 def test_delayed_transition_is_matched_with_its_absolute_error():
-    m = match_transitions(table((1.0, "W", "SA"), (3.0, "SA", "W")), table((1.08, "W", "SA"), (2.9, "SA", "W")),
-                          max_lag_s=0.5)
+    m = match_transitions(
+        table((1.0, "W", "SA"), (3.0, "SA", "W")), table((1.08, "W", "SA"), (2.9, "SA", "W")), max_lag_s=0.5
+    )
     assert m.matched["error_s"].round(6).tolist() == [0.08, 0.1]
     assert m.matched["lead_s"].round(6).tolist() == [-0.08, 0.1]
     assert (m.n_missed, m.n_spurious) == (0, 0)
@@ -52,10 +55,10 @@ def test_missed_and_spurious_transitions_are_counted():
 
 def test_only_same_regions_within_the_lag_match():
     true = table((1.0, "W", "SA"))
-    assert match_transitions(true, table((1.0, "W", "SD")), max_lag_s=0.5).n_missed == 1    # wrong type
-    far = match_transitions(true, table((1.6, "W", "SA")), max_lag_s=0.5)                  # too late
+    assert match_transitions(true, table((1.0, "W", "SD")), max_lag_s=0.5).n_missed == 1  # wrong type
+    far = match_transitions(true, table((1.6, "W", "SA")), max_lag_s=0.5)  # too late
     assert (far.n_missed, far.n_spurious, len(far.matched)) == (1, 1, 0)
-    assert match_transitions(true, table((1.5, "W", "SA")), max_lag_s=0.5).n_missed == 0    # bound inclusive
+    assert match_transitions(true, table((1.5, "W", "SA")), max_lag_s=0.5).n_missed == 0  # bound inclusive
 
 
 def test_close_transitions_are_matched_one_to_one_minimising_the_total_error():

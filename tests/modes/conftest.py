@@ -13,9 +13,18 @@ from analysis.io.trial import Trial
 RATE_HZ = 60.0
 #: Per terrain: stride (s) and a knee curve over the phase of the stride (0-1) that starts at heel strike.
 SHAPES = {
-    "flat_corridor": (1.1, lambda p: 5 + 13 * np.exp(-((p - 0.15) / 0.06) ** 2) + 57 * np.exp(-((p - 0.72) / 0.11) ** 2)),
-    "stair_ascent": (1.3, lambda p: 15 + 45 * np.exp(-((p - 0.10) / 0.12) ** 2) + 80 * np.exp(-((p - 0.75) / 0.12) ** 2)),
-    "stair_descent": (1.2, lambda p: 10 + 30 * np.exp(-((p - 0.40) / 0.15) ** 2) + 85 * np.exp(-((p - 0.78) / 0.08) ** 2)),
+    "flat_corridor": (
+        1.1,
+        lambda p: 5 + 13 * np.exp(-(((p - 0.15) / 0.06) ** 2)) + 57 * np.exp(-(((p - 0.72) / 0.11) ** 2)),
+    ),
+    "stair_ascent": (
+        1.3,
+        lambda p: 15 + 45 * np.exp(-(((p - 0.10) / 0.12) ** 2)) + 80 * np.exp(-(((p - 0.75) / 0.12) ** 2)),
+    ),
+    "stair_descent": (
+        1.2,
+        lambda p: 10 + 30 * np.exp(-(((p - 0.40) / 0.15) ** 2)) + 85 * np.exp(-(((p - 0.78) / 0.08) ** 2)),
+    ),
 }
 ROUTE = ["flat_corridor", "stair_ascent", "flat_corridor", "stair_descent", "flat_corridor"]
 STRIDES_PER_SECTION = 8
@@ -44,8 +53,9 @@ def terrain_trial(subject: str, seed: int) -> tuple[Trial, pd.DataFrame]:
     left_hs = np.zeros(t.size, dtype=bool)
     mid = (edges[:-1] + edges[1:]) / 2  # left heel strikes half a stride after the right ones
     left_hs[np.clip(np.searchsorted(t, mid), 0, t.size - 1)] = True
-    truth = pd.DataFrame({"terrain": np.array(terrains, dtype=object)[k], "left_heel_strike": left_hs},
-                         index=pd.Index(t, name="time_s"))
+    truth = pd.DataFrame(
+        {"terrain": np.array(terrains, dtype=object)[k], "left_heel_strike": left_hs}, index=pd.Index(t, name="time_s")
+    )
     trial = Trial(subject, "building_route", "1", RATE_HZ, kin, data_source="synthetic cohort")
     return trial, truth
 
@@ -64,8 +74,17 @@ def tiny_cohort(tmp_path_factory):
         folder = raw / s
         folder.mkdir(parents=True)
         truth.to_parquet(folder / "truth.parquet")
-        rows.append({"source": "tiny_terrain", "subject": s, "activity": "building_route", "trial": "1",
-                     "status": "ok", "data_source": "synthetic cohort", "interim_path": rel,
-                     "raw_path": str(folder)})
+        rows.append(
+            {
+                "source": "tiny_terrain",
+                "subject": s,
+                "activity": "building_route",
+                "trial": "1",
+                "status": "ok",
+                "data_source": "synthetic cohort",
+                "interim_path": rel,
+                "raw_path": str(folder),
+            }
+        )
     pd.DataFrame(rows).to_csv(interim / "tiny_terrain" / "index.csv", index=False)
     return interim, subjects

@@ -17,10 +17,18 @@ from analysis.reporting import jsonable
 @pytest.fixture(scope="module")
 def result(tiny_cohort):
     interim, _ = tiny_cohort
-    P = params.validate_section("modes", {"source": "tiny_terrain", "k_max": 5, "n_external": 60,
-                                          "dtw_max_cycles": 30, "mocap_source": None,
-                                          "label_map": {"flat_corridor": "flat", "stair_ascent": "stair_ascent",
-                                                        "stair_descent": "stair_descent"}}, profile="smoke")
+    P = params.validate_section(
+        "modes",
+        {
+            "source": "tiny_terrain",
+            "k_max": 5,
+            "n_external": 60,
+            "dtw_max_cycles": 30,
+            "mocap_source": None,
+            "label_map": {"flat_corridor": "flat", "stair_ascent": "stair_ascent", "stair_descent": "stair_descent"},
+        },
+        profile="smoke",
+    )
     return chapter.run_modes(P, interim_root=interim)
 
 
@@ -41,8 +49,9 @@ def test_three_terrains_give_three_modes_matching_the_manual_labels(result):
 
 
 def test_label_table_and_patterns_follow_the_contract(result, tmp_path):
-    a, b = chapter.write_outputs(result, labels_path=tmp_path / "labels.parquet",
-                                 patterns_path=tmp_path / "modes.parquet")
+    a, b = chapter.write_outputs(
+        result, labels_path=tmp_path / "labels.parquet", patterns_path=tmp_path / "modes.parquet"
+    )
     labels = L.read_cycle_labels(a)
     assert len(labels) == len(result.cycles)
     assert set(labels[L.SPLIT]) == set(L.SPLITS)
@@ -55,8 +64,19 @@ def test_label_table_and_patterns_follow_the_contract(result, tmp_path):
 
 def test_metrics_hold_what_the_issue_asks_and_serialise(result, tmp_path):
     m = chapter.chapter_metrics(result)
-    for key in ("n_cycles", "r_ratio", "silhouette", "chosen_k", "external_accuracy", "confusion_matrix",
-                "knn_test_accuracy", "anova", "tukey", "segmentation_match", "real_mocap_ari"):
+    for key in (
+        "n_cycles",
+        "r_ratio",
+        "silhouette",
+        "chosen_k",
+        "external_accuracy",
+        "confusion_matrix",
+        "knn_test_accuracy",
+        "anova",
+        "tukey",
+        "segmentation_match",
+        "real_mocap_ari",
+    ):
         assert key in m
     assert set(m["r_ratio"]) == {"hac", "kmedoids"} and set(m["r_ratio"]["hac"]) == {"2", "3", "4", "5"}
     assert m["dtw"]["n_cycles"] == 30 and m["dtw"]["k"] == 3

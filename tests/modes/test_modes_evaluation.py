@@ -22,8 +22,19 @@ from analysis.modes.evaluation import (
 def test_label_matching_is_the_best_one_to_one_assignment():
     # cluster 2 holds most flat cycles, cluster 0 a few flat and all ascent: greedy majority would name both 'flat'
     clusters = [0, 0, 0, 0, 1, 1, 2, 2, 2, 2, 2]
-    manual = ["flat", "stair_ascent", "stair_ascent", "stair_ascent", "stair_descent", "stair_descent",
-              "flat", "flat", "flat", "flat", "stair_ascent"]
+    manual = [
+        "flat",
+        "stair_ascent",
+        "stair_ascent",
+        "stair_ascent",
+        "stair_descent",
+        "stair_descent",
+        "flat",
+        "flat",
+        "flat",
+        "flat",
+        "stair_ascent",
+    ]
     assert match_clusters(clusters, manual) == {0: "stair_ascent", 1: "stair_descent", 2: "flat"}
 
 

@@ -11,11 +11,21 @@ from analysis.modes import labels as L
 
 
 def _table(n=4):
-    return pd.DataFrame({L.SOURCE: "synthetic_terrain", L.SUBJECT: ["T01"] * n, L.ACTIVITY: "building_route",
-                         L.TRIAL: "1", L.CYCLE: np.arange(n), L.START_S: np.arange(n) * 1.1 + 0.3,
-                         L.END_S: np.arange(n) * 1.1 + 1.4, L.CLUSTER: [0, 1, 2, 0],
-                         L.MODE: ["flat", "stair_ascent", "mode_2", "flat"], L.SPLIT: "train",
-                         L.MANUAL_LABEL: ["flat", "stair_ascent", "stair_descent", "flat"]})
+    return pd.DataFrame(
+        {
+            L.SOURCE: "synthetic_terrain",
+            L.SUBJECT: ["T01"] * n,
+            L.ACTIVITY: "building_route",
+            L.TRIAL: "1",
+            L.CYCLE: np.arange(n),
+            L.START_S: np.arange(n) * 1.1 + 0.3,
+            L.END_S: np.arange(n) * 1.1 + 1.4,
+            L.CLUSTER: [0, 1, 2, 0],
+            L.MODE: ["flat", "stair_ascent", "mode_2", "flat"],
+            L.SPLIT: "train",
+            L.MANUAL_LABEL: ["flat", "stair_ascent", "stair_descent", "flat"],
+        }
+    )
 
 
 def test_round_trip_keeps_the_contract_columns_and_types(tmp_path):
@@ -27,16 +37,19 @@ def test_round_trip_keeps_the_contract_columns_and_types(tmp_path):
     assert back[L.MODE].tolist() == ["flat", "stair_ascent", "mode_2", "flat"]
 
 
-@pytest.mark.parametrize(("change", "column"), [
-    (lambda d: d.drop(columns=[L.MODE]), "columns"),
-    (lambda d: d.assign(split="dev"), L.SPLIT),
-    (lambda d: d.assign(manual_label="ramp"), L.MANUAL_LABEL),
-    (lambda d: d.assign(mode=["flat", "ramp", "flat", "flat"]), L.MODE),
-    (lambda d: d.assign(mode=["flat", "stair_ascent", "mode_2", "stair_descent"]), L.MODE),  # two names, cluster 0
-    (lambda d: d.assign(end_s=d[L.START_S]), L.END_S),
-    (lambda d: d.assign(cycle=[0, 1, 1, 2]), L.CYCLE),  # duplicate cycle
-    (lambda d: d.assign(cluster=[0, 1, 2.5, 0]), L.CLUSTER),
-])
+@pytest.mark.parametrize(
+    ("change", "column"),
+    [
+        (lambda d: d.drop(columns=[L.MODE]), "columns"),
+        (lambda d: d.assign(split="dev"), L.SPLIT),
+        (lambda d: d.assign(manual_label="ramp"), L.MANUAL_LABEL),
+        (lambda d: d.assign(mode=["flat", "ramp", "flat", "flat"]), L.MODE),
+        (lambda d: d.assign(mode=["flat", "stair_ascent", "mode_2", "stair_descent"]), L.MODE),  # two names, cluster 0
+        (lambda d: d.assign(end_s=d[L.START_S]), L.END_S),
+        (lambda d: d.assign(cycle=[0, 1, 1, 2]), L.CYCLE),  # duplicate cycle
+        (lambda d: d.assign(cluster=[0, 1, 2.5, 0]), L.CLUSTER),
+    ],
+)
 def test_broken_tables_are_refused_naming_the_column(change, column, tmp_path):
     with pytest.raises(DataFormatError, match=column):
         L.write_cycle_labels(change(_table()), tmp_path / "l.parquet")

@@ -29,8 +29,9 @@ class _Frames(Dataset):
         super().__init__(subset_index=subset_index)
 
     def create_index(self):
-        return pd.DataFrame({"source": "s", "subject": [f"S{i}" for i in range(len(self.kins))], "activity": "walk",
-                             "trial": "1"})
+        return pd.DataFrame(
+            {"source": "s", "subject": [f"S{i}" for i in range(len(self.kins))], "activity": "walk", "trial": "1"}
+        )
 
     def _load_trial(self, row):
         return Trial(row["subject"], "walk", "1", 60.0, self.kins[int(row["subject"][1:])])
@@ -62,8 +63,9 @@ def test_cycles_are_cut_at_the_known_contralateral_peaks():
 def test_implausible_cycles_are_rejected_and_counted():
     # a 3.5 s pause between two peaks (longer than max_cycle_s) is not a cycle
     peaks = np.array([0.5, 1.6, 2.7, 6.2, 7.3, 8.4])
-    cs = extract_cycles(_Frames([_known_peaks_signal(peaks, 10.0)]),
-                        CycleSegmenter(min_peak_distance_s=0.6, max_cycle_s=2.5), KNEE)
+    cs = extract_cycles(
+        _Frames([_known_peaks_signal(peaks, 10.0)]), CycleSegmenter(min_peak_distance_s=0.6, max_cycle_s=2.5), KNEE
+    )
     assert len(cs) == 4 and cs.n_rejected[("S0", "1")] == 1
     assert not ((cs.table[L.START_S] < 3) & (cs.table[L.END_S] > 6)).any()
 
@@ -89,12 +91,17 @@ def test_segmentation_match_scores_missed_and_extra_peaks():
 def test_manual_labels_are_the_majority_terrain_mapped_to_classes():
     t = np.arange(0, 10, 0.5)
     truth = pd.DataFrame({"terrain": ["flat_corridor"] * 8 + ["landing"] * 4 + ["stair_ascent"] * 8}, index=t)
-    cs = extract_cycles(_Frames([_known_peaks_signal(np.array([0.5, 1.6, 2.7, 3.8, 4.9, 6.0]))]),
-                        CycleSegmenter(min_peak_distance_s=0.6), KNEE)
+    cs = extract_cycles(
+        _Frames([_known_peaks_signal(np.array([0.5, 1.6, 2.7, 3.8, 4.9, 6.0]))]),
+        CycleSegmenter(min_peak_distance_s=0.6),
+        KNEE,
+    )
     mapping = {"flat_corridor": "flat", "landing": "flat", "stair_ascent": "stair_ascent"}
     out = attach_manual_labels(cs, lambda s, tr: truth, mapping)
-    assert out.table[TERRAIN].tolist() == majority_labels(t, truth["terrain"].to_numpy(), cs.table[L.START_S],
-                                                          cs.table[L.END_S]).tolist()
+    assert (
+        out.table[TERRAIN].tolist()
+        == majority_labels(t, truth["terrain"].to_numpy(), cs.table[L.START_S], cs.table[L.END_S]).tolist()
+    )
     assert set(out.table[L.MANUAL_LABEL]) <= set(L.MODE_NAMES)
     assert out.table.loc[out.table[TERRAIN] == "landing", L.MANUAL_LABEL].eq("flat").all()
     with pytest.raises(ValueError, match="missing from label_map"):
@@ -105,8 +112,13 @@ def test_manual_labels_are_the_majority_terrain_mapped_to_classes():
 
 def test_subject_roles_auto_and_explicit():
     subjects = ["T03", "T01", "T05", "T02", "T04", "T01"]
-    assert subject_roles(subjects) == {"T01": "train", "T02": "train", "T03": "train", "T04": "test",
-                                       "T05": "new_building"}
+    assert subject_roles(subjects) == {
+        "T01": "train",
+        "T02": "train",
+        "T03": "train",
+        "T04": "test",
+        "T05": "new_building",
+    }
     roles = subject_roles(subjects, test_subject="T01", new_building_subject="T02")
     assert roles["T01"] == "test" and roles["T02"] == "new_building" and roles["T05"] == "train"
     with pytest.raises(ValueError, match="not a terrain subject"):

@@ -37,9 +37,16 @@ def report(tmp_path_factory):
         (root / "figures" / rel).parent.mkdir(parents=True, exist_ok=True)
         (root / "figures" / rel).write_bytes(_tiny_png())
     rows = build_rows(results_dir=results)
-    index = build_report(rows, reports_dir=reports, figures_dir=root / "figures", results_dir=results, profile="smoke",
-                         packages=["numpy", "no-such-package-xyz"], git_revision="abc123",
-                         allowed={"ch4.pcc_champ_ankle": "a documented reason"})
+    index = build_report(
+        rows,
+        reports_dir=reports,
+        figures_dir=root / "figures",
+        results_dir=results,
+        profile="smoke",
+        packages=["numpy", "no-such-package-xyz"],
+        git_revision="abc123",
+        allowed={"ch4.pcc_champ_ankle": "a documented reason"},
+    )
     return index, rows
 
 
@@ -63,7 +70,10 @@ def test_rendered_notebooks_and_figures_are_local(report):
     html_dir = index.parent / "html"
     assert sorted(p.name for p in html_dir.glob("*.html")) == ["05_unsupervised_modes.html", "06_vision.html"]
     assert sorted(p.relative_to(html_dir).as_posix() for p in html_dir.rglob("*.png")) == [
-        "figures/ch5/dendrogram.png", "figures/ch5/k_criteria.png", "figures/ch6/timeline.png"]
+        "figures/ch5/dendrogram.png",
+        "figures/ch5/k_criteria.png",
+        "figures/ch6/timeline.png",
+    ]
     for page in html_dir.glob("*.html"):
         text = page.read_text()
         assert not REMOTE.search(text) and "cdnjs" not in text
@@ -74,8 +84,15 @@ def test_rebuilding_replaces_the_html_folder(tmp_path):
     reports = tmp_path / "reports"
     (reports / "html").mkdir(parents=True)
     (reports / "html" / "stale.html").write_text("old")
-    build_report([], reports_dir=reports, figures_dir=tmp_path / "figures", results_dir=tmp_path / "results",
-                 profile="smoke", packages=[], git_revision=None)
+    build_report(
+        [],
+        reports_dir=reports,
+        figures_dir=tmp_path / "figures",
+        results_dir=tmp_path / "results",
+        profile="smoke",
+        packages=[],
+        git_revision=None,
+    )
     assert not (reports / "html" / "stale.html").exists() and (reports / "index.html").is_file()
     assert not [p for p in reports.iterdir() if p.name.startswith(".")]
 
@@ -94,8 +111,11 @@ def test_build_command_writes_the_report_and_metrics(tmp_path, monkeypatch):
     from analysis import paths
 
     results = write_results(tmp_path / "results")
-    for name, value in {"RESULTS_DIR": results, "REPORTS_DIR": tmp_path / "reports",
-                        "FIGURES_DIR": tmp_path / "figures"}.items():
+    for name, value in {
+        "RESULTS_DIR": results,
+        "REPORTS_DIR": tmp_path / "reports",
+        "FIGURES_DIR": tmp_path / "figures",
+    }.items():
         monkeypatch.setattr(paths, name, value)
     assert cli.main(["build", "--profile", "smoke"]) == 0
     summary = (tmp_path / "reports" / "summary.md").read_text()
@@ -129,10 +149,23 @@ f.onload = () => {{
   done();
 }};
 </script></body></html>""")
-    proc = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--allow-file-access-from-files",
-                           "--host-resolver-rules=MAP * ~NOTFOUND", "--virtual-time-budget=15000",
-                           f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom", harness.as_uri()],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--allow-file-access-from-files",
+            "--host-resolver-rules=MAP * ~NOTFOUND",
+            "--virtual-time-budget=15000",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--dump-dom",
+            harness.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     m = re.search(r'<pre id="result">(.*?)</pre>', proc.stdout, flags=re.S)
     assert m, f"the page did not finish loading:\n{proc.stderr[-2000:]}"
     import html

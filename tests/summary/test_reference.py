@@ -30,16 +30,31 @@ def test_ids_are_unique_and_every_results_chapter_is_covered():
     assert {v.metric.chapter for v in VALUES if v.metric} == {"ch3", "ch4", "ch5", "ch6", "ch7"}
 
 
-@pytest.mark.parametrize(("ident", "value"), [
-    ("ch3.cnn_rca_percent", 96), ("ch3.cnn_max_temporal_error_fast_s", 0.11), ("ch3.localization_rmse_map8_fast_m", 0.11),
-    ("ch4.pcc_champ_ankle", 0.8318), ("ch4.rmse_flat_ankle_deg", 4.99), ("ch4.percent_rom_champ_ankle", 14.8),
-    ("ch5.chosen_k", 3), ("ch5.external_accuracy_percent", 95), ("ch5.knn_test_accuracy_percent", 94),
-    ("ch6.overall_accuracy_pretrained_percent", 96.6), ("ch6.steady_state_accuracy_pretrained_percent", 99.5),
-    ("ch6.overall_accuracy_random_init_percent", 95.7), ("ch6.steady_state_accuracy_random_init_percent", 99.14),
-    ("ch6.lead_time_pretrained_s", 1.8), ("ch6.lead_time_random_init_s", 1.08),
-    ("ch7.rmse_predicted_realtime_deg", 17.62), ("ch7.rmse_actuated_realtime_deg", 10.38), ("ch7.lag_s", 0.05),
-    ("ch4.benchtop_predicted_knee_rmse_deg", 5.62), ("ch4.benchtop_actuated_knee_rmse_deg", 7.38),
-])
+@pytest.mark.parametrize(
+    ("ident", "value"),
+    [
+        ("ch3.cnn_rca_percent", 96),
+        ("ch3.cnn_max_temporal_error_fast_s", 0.11),
+        ("ch3.localization_rmse_map8_fast_m", 0.11),
+        ("ch4.pcc_champ_ankle", 0.8318),
+        ("ch4.rmse_flat_ankle_deg", 4.99),
+        ("ch4.percent_rom_champ_ankle", 14.8),
+        ("ch5.chosen_k", 3),
+        ("ch5.external_accuracy_percent", 95),
+        ("ch5.knn_test_accuracy_percent", 94),
+        ("ch6.overall_accuracy_pretrained_percent", 96.6),
+        ("ch6.steady_state_accuracy_pretrained_percent", 99.5),
+        ("ch6.overall_accuracy_random_init_percent", 95.7),
+        ("ch6.steady_state_accuracy_random_init_percent", 99.14),
+        ("ch6.lead_time_pretrained_s", 1.8),
+        ("ch6.lead_time_random_init_s", 1.08),
+        ("ch7.rmse_predicted_realtime_deg", 17.62),
+        ("ch7.rmse_actuated_realtime_deg", 10.38),
+        ("ch7.lag_s", 0.05),
+        ("ch4.benchtop_predicted_knee_rmse_deg", 5.62),
+        ("ch4.benchtop_actuated_knee_rmse_deg", 7.38),
+    ],
+)
 def test_the_headline_values_the_issue_lists_are_there(ident, value):
     assert by_id(VALUES)[ident].value == value
 
@@ -88,15 +103,26 @@ def _write(tmp_path, entries) -> Path:
 
 
 def _entry(**over):
-    e = {"id": "ch5.k", "chapter": 5, "quantity": "K", "value": 3, "unit": "", "where": {"section": "5.3"},
-         "quote": "K=3 chosen", "metric": {"chapter": "ch5", "path": "chosen_k"}, "rule": {"kind": "equals", "why": "int"}}
+    e = {
+        "id": "ch5.k",
+        "chapter": 5,
+        "quantity": "K",
+        "value": 3,
+        "unit": "",
+        "where": {"section": "5.3"},
+        "quote": "K=3 chosen",
+        "metric": {"chapter": "ch5", "path": "chosen_k"},
+        "rule": {"kind": "equals", "why": "int"},
+    }
     e.update(over)
     return e
 
 
 def test_loader_names_file_entry_and_problem(tmp_path):
     assert load_reference_values(_write(tmp_path, [_entry()]))[0].metric.path == ["chosen_k"]
-    with pytest.raises(ReferenceValuesError, match=r"values\.yaml: values\[0\] \(ch5\.k\): rule: .*unknown rule kind 'close'"):
+    with pytest.raises(
+        ReferenceValuesError, match=r"values\.yaml: values\[0\] \(ch5\.k\): rule: .*unknown rule kind 'close'"
+    ):
         load_reference_values(_write(tmp_path, [_entry(rule={"kind": "close", "why": "x"})]))
     with pytest.raises(ReferenceValuesError, match=r"values\[1\] \(ch5\.k\).*needs `metric`"):
         load_reference_values(_write(tmp_path, [_entry(id="ch5.a"), _entry(metric=None)]))

@@ -10,10 +10,20 @@ from analysis.summary.rules import evaluate, fmt
 
 
 def ref(value=3, *, kind="within_abs", path="x", unit="", profiles=None, metric_extra=None, **rule):
-    return ReferenceValue.model_validate({
-        "id": "ch5.test", "chapter": 5, "quantity": "q", "value": value, "unit": unit, "where": {"section": "5.3"},
-        "quote": "quoted text", "metric": {"chapter": "ch5", "path": path, **(metric_extra or {})},
-        "rule": {"kind": kind, "why": "test", **rule}, "profiles": profiles})
+    return ReferenceValue.model_validate(
+        {
+            "id": "ch5.test",
+            "chapter": 5,
+            "quantity": "q",
+            "value": value,
+            "unit": unit,
+            "where": {"section": "5.3"},
+            "quote": "quoted text",
+            "metric": {"chapter": "ch5", "path": path, **(metric_extra or {})},
+            "rule": {"kind": kind, "why": "test", **rule},
+            "profiles": profiles,
+        }
+    )
 
 
 def run(metrics, profile="default"):
@@ -43,22 +53,36 @@ def test_numbers_from_metrics():
     assert fmt(None) == "-" and fmt(1.23456, "deg") == "1.235 deg"
 
 
-@pytest.mark.parametrize(("r", "good", "bad"), [
-    (ref(3.0, tolerance=0.5), 3.4, 3.6),
-    (ref(10.0, kind="within_rel", tolerance=0.1), 10.9, 11.2),
-    (ref(0.05, kind="at_most"), 0.05, 0.051),
-    (ref(0.85, kind="at_least"), 0.86, 0.84),
-    (ref(3, kind="equals"), 3, 4),
-])
+@pytest.mark.parametrize(
+    ("r", "good", "bad"),
+    [
+        (ref(3.0, tolerance=0.5), 3.4, 3.6),
+        (ref(10.0, kind="within_rel", tolerance=0.1), 10.9, 11.2),
+        (ref(0.05, kind="at_most"), 0.05, 0.051),
+        (ref(0.85, kind="at_least"), 0.86, 0.84),
+        (ref(3, kind="equals"), 3, 4),
+    ],
+)
 def test_numeric_rules(r, good, bad):
     assert agrees(r, {"x": good}) == "yes"
     assert agrees(r, {"x": {"mean": bad, "std": 0.1}}) == "no"
 
 
 def test_within_sd_uses_the_dissertations_sd():
-    r = ReferenceValue.model_validate({
-        "id": "ch4.p", "chapter": 4, "quantity": "q", "value": 0.9, "sd": 0.01, "unit": "", "where": {"section": "4"},
-        "quote": "0.9 quoted", "metric": {"chapter": "ch4", "path": "x"}, "rule": {"kind": "within_sd", "why": "t", "k": 2}})
+    r = ReferenceValue.model_validate(
+        {
+            "id": "ch4.p",
+            "chapter": 4,
+            "quantity": "q",
+            "value": 0.9,
+            "sd": 0.01,
+            "unit": "",
+            "where": {"section": "4"},
+            "quote": "0.9 quoted",
+            "metric": {"chapter": "ch4", "path": "x"},
+            "rule": {"kind": "within_sd", "why": "t", "k": 2},
+        }
+    )
     assert evaluate(r, ChapterResult("ch4", "run", "s", "default", {"x": 0.919})).agrees == "yes"
     assert evaluate(r, ChapterResult("ch4", "run", "s", "default", {"x": 0.921})).agrees == "no"
 
@@ -95,7 +119,9 @@ def test_equivalence_decreasing_difference_and_closeness():
     diff = ref(2.0, kind="difference", path="d.10", other="d.40", tolerance=1.0)
     assert agrees(diff, {"d": {"10": 6.0, "40": 4.5}}) == "yes" and agrees(diff, {"d": {"10": 6.0, "40": 5.5}}) == "no"
     close = ref("same", kind="close_to_metric", path="p.50", other="p.100", tolerance=3.0)
-    assert agrees(close, {"p": {"50": 6.0, "100": 4.0}}) == "yes" and agrees(close, {"p": {"50": 8.0, "100": 4.0}}) == "no"
+    assert (
+        agrees(close, {"p": {"50": 6.0, "100": 4.0}}) == "yes" and agrees(close, {"p": {"50": 8.0, "100": 4.0}}) == "no"
+    )
 
 
 def test_argmax_and_confusion_recall():
@@ -104,9 +130,11 @@ def test_argmax_and_confusion_recall():
     v = evaluate(am, run({"r": {"hac": {"3": 2.0, "4": 1.0}, "km": {"2": 1.6, "3": 1.5}}}))
     assert v.agrees == "no" and "km: 2" in v.run_text
     cm = ref([[90, 10, 0], [0, 10, 0], [0, 0, 10]], kind="recall_within", path="c", tolerance=5.0)
-    named = {"rows_actual": ["stair_descent", "flat", "stair_ascent"],
-             "columns_predicted": ["flat", "stair_ascent", "stair_descent", "mode_3"],
-             "counts": [[0, 0, 10, 0], [88, 12, 0, 0], [0, 10, 0, 0]]}
+    named = {
+        "rows_actual": ["stair_descent", "flat", "stair_ascent"],
+        "columns_predicted": ["flat", "stair_ascent", "stair_descent", "mode_3"],
+        "counts": [[0, 0, 10, 0], [88, 12, 0, 0], [0, 10, 0, 0]],
+    }
     assert agrees(cm, {"c": named}) == "yes"
     assert agrees(cm, {"c": [[70, 30, 0], [0, 10, 0], [0, 0, 10]]}) == "no"
     assert agrees(cm, {"c": {"rows_actual": ["flat"], "columns_predicted": ["flat"], "counts": [[5]]}}) == "no"
@@ -121,7 +149,9 @@ def test_status_not_run_missing_profiles_and_info():
     assert agrees(r, {"other": 3}) == "missing"
     assert agrees(r, {"k": "three"}) == "missing"
     full_only = ref(3, kind="equals", path="k", profiles=["full"])
-    assert agrees(full_only, {"k": 4}, profile="default") == "n/a" and agrees(full_only, {"k": 4}, profile="full") == "no"
+    assert (
+        agrees(full_only, {"k": 4}, profile="default") == "n/a" and agrees(full_only, {"k": 4}, profile="full") == "no"
+    )
     info = ref(6766, kind="info", path="n")
     v = evaluate(info, run({"n": 1200}))
     assert v.agrees == "n/a" and v.run_text == "1200"

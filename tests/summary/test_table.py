@@ -50,7 +50,9 @@ def test_failures_allowed_missing_and_require_all(tmp_path):
     rows = build_rows(results_dir=results)
     bad = {r.ref.id for r in failures(rows, allowed={})}
     assert bad == {"ch4.pcc_champ_ankle", "ch5.knn_test_accuracy_percent"}
-    assert {r.ref.id for r in failures(rows, allowed={"ch4.pcc_champ_ankle": "why"})} == {"ch5.knn_test_accuracy_percent"}
+    assert {r.ref.id for r in failures(rows, allowed={"ch4.pcc_champ_ankle": "why"})} == {
+        "ch5.knn_test_accuracy_percent"
+    }
     strict = {r.ref.id for r in failures(rows, allowed={}, require_all=True)}
     assert bad < strict and any(i.startswith("ch3.") for i in strict)
     md = to_markdown(rows, allowed={"ch4.pcc_champ_ankle": "synthetic CHAMP is smoother"})
@@ -88,8 +90,10 @@ def test_params_refuse_unknown_ids_and_empty_reasons(results, monkeypatch, capsy
         validate_section("summary", {"allowed_disagreements": {"ch5.chosen_k": " "}}, profile="smoke")
     monkeypatch.setattr(paths, "RESULTS_DIR", results)
     real = validate_section
-    monkeypatch.setattr("analysis.params.validate_section", lambda s, v, profile: real(
-        s, {"allowed_disagreements": {"ch5.nope": "x"}}, profile=profile))
+    monkeypatch.setattr(
+        "analysis.params.validate_section",
+        lambda s, v, profile: real(s, {"allowed_disagreements": {"ch5.nope": "x"}}, profile=profile),
+    )
     assert cli.main(["check", "--profile", "default"]) == 2
     assert "unknown reference values ['ch5.nope']" in capsys.readouterr().err
 
@@ -122,7 +126,9 @@ def test_diff_known_leaves_out_the_listed_nondeterministic_metrics(tmp_path, cap
     known = validate_section("summary", None, profile="default").nondeterministic
     assert "ch5.timings_s" in known and all(reason.strip() for reason in known.values())
     assert {c: [k for k, _, _ in d] for c, d in diff_results(a, tmp_path / "b").items()} == {
-        "ch5": ["metrics.timings_s.total"], "ch7": ["metrics.latency_ms.p50"]}
+        "ch5": ["metrics.timings_s.total"],
+        "ch7": ["metrics.latency_ms.p50"],
+    }
     assert diff_results(a, tmp_path / "b", known=known) == {}
     assert cli.main(["diff", "--known", str(a), str(tmp_path / "b")]) == 0
     m["ch5"]["chosen_k"] = 4

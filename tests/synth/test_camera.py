@@ -26,24 +26,63 @@ def poses(building):
 
 
 def corridor_scene() -> dict:
-    keys = ("floors", "ceilings", "walls", "doors", "stair_flights", "landings", "handrails", "chairs", "desks",
-            "cones", "equipment")
+    keys = (
+        "floors",
+        "ceilings",
+        "walls",
+        "doors",
+        "stair_flights",
+        "landings",
+        "handrails",
+        "chairs",
+        "desks",
+        "cones",
+        "equipment",
+    )
     s = {k: [] for k in keys}
     s.update(type="corridor", building="A", style={}, layout={}, bounds=[0, -1.2, 0, 12, 1.2, 2.8])
     s["floors"] = [{"id": "f", "polygon": [[0, -1.2], [12, -1.2], [12, 1.2], [0, 1.2]], "z": 0.0, "label": "corridor"}]
     s["ceilings"] = [{"id": "c", "polygon": [[0, -1.2], [12, -1.2], [12, 1.2], [0, 1.2]], "z": 2.8, "label": "c"}]
     for y in (-1.2, 1.2):
-        s["walls"].append({"start": [0, y], "end": [12, y], "z_bottom": 0.0, "height_m": 2.8, "thickness_m": 0.15,
-                           "label": "corridor", "doors": []})
+        s["walls"].append(
+            {
+                "start": [0, y],
+                "end": [12, y],
+                "z_bottom": 0.0,
+                "height_m": 2.8,
+                "thickness_m": 0.15,
+                "label": "corridor",
+                "doors": [],
+            }
+        )
     for x in (0.0, 12.0):
-        s["walls"].append({"start": [x, -1.2], "end": [x, 1.2], "z_bottom": 0.0, "height_m": 2.8, "thickness_m": 0.15,
-                           "label": "end", "doors": []})
+        s["walls"].append(
+            {
+                "start": [x, -1.2],
+                "end": [x, 1.2],
+                "z_bottom": 0.0,
+                "height_m": 2.8,
+                "thickness_m": 0.15,
+                "label": "end",
+                "doors": [],
+            }
+        )
     return s
 
 
 def one_pose(x=2.0, y=0.0, z=1.65, yaw=0.0, pitch_deg=20.0) -> pd.DataFrame:
-    return pd.DataFrame({"x_m": [x], "y_m": [y], "z_m": [z], "yaw_rad": [yaw], "pitch_rad": [np.radians(pitch_deg)],
-                         "roll_rad": [0.0], "floor_z_m": [0.0]}, index=pd.Index([0.0], name="time_s"))
+    return pd.DataFrame(
+        {
+            "x_m": [x],
+            "y_m": [y],
+            "z_m": [z],
+            "yaw_rad": [yaw],
+            "pitch_rad": [np.radians(pitch_deg)],
+            "roll_rad": [0.0],
+            "floor_z_m": [0.0],
+        },
+        index=pd.Index([0.0], name="time_s"),
+    )
 
 
 def test_corridor_view_floor_below_walls_at_sides():

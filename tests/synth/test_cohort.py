@@ -14,8 +14,9 @@ from analysis.synth import cohort
 
 
 def _small_jobs():
-    coord = CoordinationCohortParams(n_corridor=1, n_stairs=1, n_champ=1, trial_minutes=(0.25, 0.3),
-                                     treadmill_minutes=0.2)
+    coord = CoordinationCohortParams(
+        n_corridor=1, n_stairs=1, n_champ=1, trial_minutes=(0.25, 0.3), treadmill_minutes=0.2
+    )
     terr = TerrainCohortParams(n_subjects=2, trial_minutes=(0.4, 0.5), formats=["lab", "mvnx"])
     return cohort.coordination_jobs(coord, 7) + cohort.terrain_jobs(terr, 7, "D")
 
@@ -28,8 +29,11 @@ def written(tmp_path_factory):
 
 
 def _hashes(root):
-    return {p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(root.rglob("*")) if p.is_file()}
+    return {
+        p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
 
 
 def test_jobs_cover_the_cohort_design():

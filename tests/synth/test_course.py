@@ -151,8 +151,18 @@ def test_latency_and_overrides():
     json.dumps(C.DEFAULT_ERROR_MODEL)
     with pytest.raises(ValueError):
         C.TangoErrorModel.from_dict({"nope": 1})
-    quiet = {k: 0.0 for k in ("jitter_sd_m", "drift_rw_m_per_sqrt_s", "reloc_residual_sd_m", "map_bias_sd_m",
-                              "swing_error_m_per_rad_s", "swing_dropout_prob", "orientation_noise_deg")}
+    quiet = {
+        k: 0.0
+        for k in (
+            "jitter_sd_m",
+            "drift_rw_m_per_sqrt_s",
+            "reloc_residual_sd_m",
+            "map_bias_sd_m",
+            "swing_error_m_per_rad_s",
+            "swing_dropout_prob",
+            "orientation_noise_deg",
+        )
+    }
     tr = C.simulate_course_trial("comfortable", 8, 3, error_model={**quiet, "latency_s": 0.0})
     assert np.abs(tr.estimate["x"] - tr.truth["x"]).max() < 0.006  # Vicon noise only
     lagged = C.simulate_course_trial("comfortable", 8, 3, error_model={**quiet, "latency_s": 0.05})
@@ -190,8 +200,11 @@ def test_bag_and_csv_round_trip(tmp_path):
     for key, want in (("estimate_csv", tr.estimate), ("truth_csv", tr.truth)):
         got = read_pose_csv(paths[key])
         np.testing.assert_allclose(got[cols].to_numpy(), want[cols].to_numpy(), atol=1e-6)
-        np.testing.assert_allclose(got.index.to_numpy() + (got.attrs["start_time_ns"] - want.attrs["start_time_ns"])
-                                   / 1e9, want.index.to_numpy(), atol=1e-6)
+        np.testing.assert_allclose(
+            got.index.to_numpy() + (got.attrs["start_time_ns"] - want.attrs["start_time_ns"]) / 1e9,
+            want.index.to_numpy(),
+            atol=1e-6,
+        )
     scene = json.loads(paths["scene"].read_text())
     assert scene["scene"]["regions"] == tr.scene["regions"]
     again = C.write_course_trial(tr, tmp_path / "again", "S1_t1")

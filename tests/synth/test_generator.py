@@ -87,9 +87,18 @@ def _ranges(gens):
         kin = gen.hd.kinematics
         for joint in ("jRightKnee", "jRightAnkle"):
             x = kin[(joint, "Sagittal")].to_numpy()
-            rows.append({"activity": gen.hd.activity, "subject": gen.hd.subject_id, "trial": gen.hd.trial_id,
-                         "joint": joint, "plane": "Sagittal", "min_deg": x.min(), "max_deg": x.max(),
-                         "range_deg": x.max() - x.min()})
+            rows.append(
+                {
+                    "activity": gen.hd.activity,
+                    "subject": gen.hd.subject_id,
+                    "trial": gen.hd.trial_id,
+                    "joint": joint,
+                    "plane": "Sagittal",
+                    "min_deg": x.min(),
+                    "max_deg": x.max(),
+                    "range_deg": x.max() - x.min(),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -119,16 +128,33 @@ def test_generated_walking_and_running_cycles_match_real_mocap(shared_data_dir, 
     from analysis.io.ingest import ingest_source
     from analysis.io.interim import InterimDataset
 
-    ingest_source("public_mocap", {"layout": "public_mocap", "root": str(shared_data_dir / "mocap")}, out_root=tmp_path,
-                  max_trials=None, on_error="raise", gap_factor=1.5)
+    ingest_source(
+        "public_mocap",
+        {"layout": "public_mocap", "root": str(shared_data_dir / "mocap")},
+        out_root=tmp_path,
+        max_trials=None,
+        on_error="raise",
+        gap_factor=1.5,
+    )
     channels = [("jRightKnee", "Sagittal"), ("jRightHip", "Sagittal")]
     seg = CycleSegmenter()
-    real = {a.activity: a for a in overview.activity_cycles(InterimDataset(tmp_path).subset(activity=["walk", "run"]),
-                                                            channels, seg)}
+    real = {
+        a.activity: a
+        for a in overview.activity_cycles(InterimDataset(tmp_path).subset(activity=["walk", "run"]), channels, seg)
+    }
     for kind, length in (("walk", 40.0), ("run", 80.0)):
-        trials = [(g.simulate(g.straight_route(kind, length), g.sample_subject(f"R{i}", 50 + i), seed=60 + i,
-                              activity="straight").hd, "synthetic") for i in range(4)]
-        syn = overview.pool_cycles(trials, channels, seg, source="synthetic", activity=kind, data_source="synthetic cohort")
+        trials = [
+            (
+                g.simulate(
+                    g.straight_route(kind, length), g.sample_subject(f"R{i}", 50 + i), seed=60 + i, activity="straight"
+                ).hd,
+                "synthetic",
+            )
+            for i in range(4)
+        ]
+        syn = overview.pool_cycles(
+            trials, channels, seg, source="synthetic", activity=kind, data_source="synthetic cohort"
+        )
         cmp = overview.compare_mean_cycles(syn, real[kind]).set_index("joint")
         assert (cmp["r"] >= 0.9).all(), cmp
         assert abs(cmp.loc["jRightKnee", "rom_diff"]) <= 0.15, cmp

@@ -23,7 +23,12 @@ SUBJECTS = ("A1", "A2", "A3", "A4")
 DURATION_S = 30.0
 SEGMENTS = ((0.0, "flat_corridor"), (10.0, "stair_ascent"), (16.0, "landing"), (24.0, "stair_descent"))
 COLOURS = {"flat": (120, 120, 120), "stair_ascent": (200, 40, 40), "stair_descent": (40, 40, 200)}
-CLASS_OF = {"flat_corridor": "flat", "landing": "flat", "stair_ascent": "stair_ascent", "stair_descent": "stair_descent"}
+CLASS_OF = {
+    "flat_corridor": "flat",
+    "landing": "flat",
+    "stair_ascent": "stair_ascent",
+    "stair_descent": "stair_descent",
+}
 CAMERA_OFFSET_S = 0.3
 LOOK_AHEAD_S = 1.0
 
@@ -40,9 +45,20 @@ def cycles_for(subject: str, split: str) -> pd.DataFrame:
     for k, s in enumerate(starts):
         mid = np.linspace(s, s + 1.0, 11)
         labels = pd.Series([CLASS_OF[x] for x in terrain_at(mid)]).mode()[0]
-        rows.append({"source": "mini", "subject": subject, "activity": "route", "trial": "1", "cycle": k,
-                     "start_s": float(s), "end_s": float(s + 1.0), "mode": labels, "split": split,
-                     "manual_label": labels})
+        rows.append(
+            {
+                "source": "mini",
+                "subject": subject,
+                "activity": "route",
+                "trial": "1",
+                "cycle": k,
+                "start_s": float(s),
+                "end_s": float(s + 1.0),
+                "mode": labels,
+                "split": split,
+                "manual_label": labels,
+            }
+        )
     df = pd.DataFrame(rows)
     df["cluster"] = df["mode"].map({"flat": 0, "stair_ascent": 1, "stair_descent": 2}).astype(int)
     return df
@@ -56,8 +72,9 @@ def mini_cohort(tmp_path_factory) -> dict:
     splits = dict(zip(SUBJECTS, ("train", "train", "test", "new_building"), strict=True))
     for subject in SUBJECTS:
         t = np.arange(int(DURATION_S * 60)) / 60.0
-        kin = pd.DataFrame(rng.normal(0, 1, (t.size, 3)), index=pd.Index(t, name="time_s"),
-                           columns=kinematics_columns(["jRightKnee"]))
+        kin = pd.DataFrame(
+            rng.normal(0, 1, (t.size, 3)), index=pd.Index(t, name="time_s"), columns=kinematics_columns(["jRightKnee"])
+        )
         trial = Trial(subject, "route", "1", 60.0, kin, data_source="synthetic cohort")
         interim = root / "interim" / "mini" / subject / "route" / "1.parquet"
         write_trial_parquet(trial, interim)
@@ -66,15 +83,36 @@ def mini_cohort(tmp_path_factory) -> dict:
         pd.DataFrame({"terrain": terrain_at(t)}, index=pd.Index(t, name="time_s")).to_parquet(raw / "truth.parquet")
         video_t = np.arange(-CAMERA_OFFSET_S, DURATION_S + 0.5, 0.2)
         seen = [CLASS_OF[x] for x in terrain_at(video_t + LOOK_AHEAD_S)]
-        frames = [np.clip(np.array(COLOURS[c], float) + rng.normal(0, 25, (48, 64, 3)), 0, 255).astype(np.uint8)
-                  for c in seen]
+        frames = [
+            np.clip(np.array(COLOURS[c], float) + rng.normal(0, 25, (48, 64, 3)), 0, 255).astype(np.uint8) for c in seen
+        ]
         folder = root / "pupil" / subject / "route" / "1"
-        write_pupil_recording(folder, frames, 1000.0 + CAMERA_OFFSET_S + video_t, start_time_system_s=1.7e9,
-                              start_time_synced_s=1000.0, fps_hint=5, codec="mpeg4")
+        write_pupil_recording(
+            folder,
+            frames,
+            1000.0 + CAMERA_OFFSET_S + video_t,
+            start_time_system_s=1.7e9,
+            start_time_synced_s=1000.0,
+            fps_hint=5,
+            codec="mpeg4",
+        )
         (folder / SYNC_FILE).write_text(json.dumps({"camera_start_offset_s": CAMERA_OFFSET_S}))
-        index_rows.append({"source": "mini", "subject": subject, "activity": "route", "trial": "1",
-                           "interim_path": f"mini/{subject}/route/1.parquet",
-                           "raw_path": f"raw/lab/{subject}/route/1"})
+        index_rows.append(
+            {
+                "source": "mini",
+                "subject": subject,
+                "activity": "route",
+                "trial": "1",
+                "interim_path": f"mini/{subject}/route/1.parquet",
+                "raw_path": f"raw/lab/{subject}/route/1",
+            }
+        )
         cycles.append(cycles_for(subject, splits[subject]))
-    return {"root": root, "index": pd.DataFrame(index_rows), "cycles": pd.concat(cycles, ignore_index=True),
-            "interim_root": root / "interim", "video_root": root / "pupil", "splits": splits}
+    return {
+        "root": root,
+        "index": pd.DataFrame(index_rows),
+        "cycles": pd.concat(cycles, ignore_index=True),
+        "interim_root": root / "interim",
+        "video_root": root / "pupil",
+        "splits": splits,
+    }

@@ -57,7 +57,8 @@ def test_features_are_deterministic_and_batch_independent():
 
 def test_preprocess_normalises_with_imagenet_statistics():
     x = preprocess(np.full((1, 30, 40, 3), 255, np.uint8), 16)
-    np.testing.assert_allclose(x[0, :, 0, 0].numpy(), [(1 - 0.485) / 0.229, (1 - 0.456) / 0.224, (1 - 0.406) / 0.225],
-                               rtol=1e-5)
+    np.testing.assert_allclose(
+        x[0, :, 0, 0].numpy(), [(1 - 0.485) / 0.229, (1 - 0.456) / 0.224, (1 - 0.406) / 0.225], rtol=1e-5
+    )
     with pytest.raises(ValueError, match="RGB"):
         preprocess(np.zeros((2, 8, 8), np.uint8), 8)

@@ -23,8 +23,10 @@ def test_majority_filter_removes_single_frame_flicker_and_is_causal():
 
 def test_lead_times_on_a_hand_made_sequence():
     t = np.arange(40) * 0.5  # 0 .. 19.5 s
-    actual = [F] * 10 + [A] * 10 + [F] * 10 + [D] * 10          # changes at 5, 10, 15 s
-    pred = [F] * 7 + [A] * 12 + [F] * 13 + [A] * 2 + [D] * 6    # A from 3.5 s, F from 9.5 s, spurious A at 16 s, D at 17 s
+    actual = [F] * 10 + [A] * 10 + [F] * 10 + [D] * 10  # changes at 5, 10, 15 s
+    pred = (
+        [F] * 7 + [A] * 12 + [F] * 13 + [A] * 2 + [D] * 6
+    )  # A from 3.5 s, F from 9.5 s, spurious A at 16 s, D at 17 s
     table, spurious = lead_times(t, actual, pred, max_lead_s=4.0, max_lag_s=3.0)
     assert table["to_mode"].tolist() == [A, F, D]
     np.testing.assert_allclose(table["time_s"], [5.0, 10.0, 15.0])
@@ -35,19 +37,19 @@ def test_lead_times_on_a_hand_made_sequence():
 
 def test_missed_and_clipped_transitions():
     t = np.arange(30) * 1.0
-    actual = [F] * 10 + [A] * 10 + [F] * 10   # changes at 10 s, 20 s
-    pred = [A] * 25 + [F] * 5                   # stairs predicted throughout, flat only 5 s late
+    actual = [F] * 10 + [A] * 10 + [F] * 10  # changes at 10 s, 20 s
+    pred = [A] * 25 + [F] * 5  # stairs predicted throughout, flat only 5 s late
     table, spurious = lead_times(t, actual, pred, max_lead_s=6.0, max_lag_s=3.0)
     first, second = table.iloc[0], table.iloc[1]
-    assert first["clipped"] and first["lead_s"] == pytest.approx(6.0)   # run began before the window: lower bound
-    assert second["missed"] and np.isnan(second["lead_s"])             # flat came 5 s late: beyond max_lag_s
-    assert spurious == 1                                                # the late switch matched nothing
+    assert first["clipped"] and first["lead_s"] == pytest.approx(6.0)  # run began before the window: lower bound
+    assert second["missed"] and np.isnan(second["lead_s"])  # flat came 5 s late: beyond max_lag_s
+    assert spurious == 1  # the late switch matched nothing
 
 
 def test_lead_window_stops_at_the_previous_transition():
     t = np.arange(20) * 1.0
-    actual = [F] * 5 + [A] * 3 + [F] * 12      # changes at 5 s and 8 s
-    pred = [F] * 4 + [A] * 2 + [F] * 14        # A from 4 s, F from 6 s (2 s before the kinematic change)
+    actual = [F] * 5 + [A] * 3 + [F] * 12  # changes at 5 s and 8 s
+    pred = [F] * 4 + [A] * 2 + [F] * 14  # A from 4 s, F from 6 s (2 s before the kinematic change)
     table, _ = lead_times(t, actual, pred, max_lead_s=10.0, max_lag_s=2.0)
     np.testing.assert_allclose(table["lead_s"], [1.0, 2.0])
     assert table["vision_switch_s"].tolist() == [4.0, 6.0]

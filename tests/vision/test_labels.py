@@ -25,8 +25,15 @@ from .conftest import CAMERA_OFFSET_S
 
 
 def _cycles(bounds, modes):
-    return pd.DataFrame({"start_s": bounds[:-1], "end_s": bounds[1:], "cycle": range(len(modes)),
-                         "cluster": [{"flat": 0, "stair_ascent": 1}[m] for m in modes], "mode": modes})
+    return pd.DataFrame(
+        {
+            "start_s": bounds[:-1],
+            "end_s": bounds[1:],
+            "cycle": range(len(modes)),
+            "cluster": [{"flat": 0, "stair_ascent": 1}[m] for m in modes],
+            "mode": modes,
+        }
+    )
 
 
 def test_frames_at_cycle_boundaries_belong_to_the_cycle_that_starts_there():
@@ -38,15 +45,23 @@ def test_frames_at_cycle_boundaries_belong_to_the_cycle_that_starts_there():
 
 
 def test_frames_in_a_gap_between_cycles_get_no_label_and_unsorted_cycles_are_fine():
-    cycles = pd.DataFrame({"start_s": [5.0, 0.0], "end_s": [6.0, 1.0], "cycle": [1, 0], "cluster": [1, 0],
-                           "mode": ["stair_ascent", "flat"]})
+    cycles = pd.DataFrame(
+        {
+            "start_s": [5.0, 0.0],
+            "end_s": [6.0, 1.0],
+            "cycle": [1, 0],
+            "cluster": [1, 0],
+            "mode": ["stair_ascent", "flat"],
+        }
+    )
     tagged = tag_frames_with_cycles([0.5, 2.0, 5.5], cycles)
     assert tagged[MODE].tolist() == ["flat", "", "stair_ascent"]
 
 
 def test_overlapping_cycles_are_refused():
-    cycles = pd.DataFrame({"start_s": [0.0, 0.5], "end_s": [1.0, 1.5], "cycle": [0, 1], "cluster": [0, 0],
-                           "mode": ["flat", "flat"]})
+    cycles = pd.DataFrame(
+        {"start_s": [0.0, 0.5], "end_s": [1.0, 1.5], "cycle": [0, 1], "cluster": [0, 0], "mode": ["flat", "flat"]}
+    )
     with pytest.raises(ValueError, match="overlap"):
         tag_frames_with_cycles([0.2], cycles)
 
@@ -69,7 +84,9 @@ def test_transition_mask_skips_unlabelled_frames():
 
 
 def test_manual_labels_map_terrain_and_refuse_unknown_terrain():
-    truth = pd.DataFrame({"terrain": ["door", "stair_descent", "ramp_up"]}, index=pd.Index([0.0, 1.0, 2.0], name="time_s"))
+    truth = pd.DataFrame(
+        {"terrain": ["door", "stair_descent", "ramp_up"]}, index=pd.Index([0.0, 1.0, 2.0], name="time_s")
+    )
     assert manual_labels_at(truth, [0.2, 1.1]).tolist() == ["flat", "stair_descent"]
     with pytest.raises(DataFormatError, match="ramp_up"):
         manual_labels_at(truth, [2.0], path="truth.parquet")

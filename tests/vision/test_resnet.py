@@ -10,9 +10,15 @@ from analysis.vision.resnet import ResNet18, load_resnet18_weights
 
 def torchvision_resnet18_layout() -> dict[str, tuple[int, ...]]:
     """torchvision.models.resnet18().state_dict() names and shapes, written out from its definition."""
+
     def bn(prefix, c):
-        return {f"{prefix}.weight": (c,), f"{prefix}.bias": (c,), f"{prefix}.running_mean": (c,),
-                f"{prefix}.running_var": (c,), f"{prefix}.num_batches_tracked": ()}
+        return {
+            f"{prefix}.weight": (c,),
+            f"{prefix}.bias": (c,),
+            f"{prefix}.running_mean": (c,),
+            f"{prefix}.running_var": (c,),
+            f"{prefix}.num_batches_tracked": (),
+        }
 
     layout = {"conv1.weight": (64, 3, 7, 7), **bn("bn1", 64)}
     cin = 64

@@ -43,19 +43,33 @@ def test_a_labels_file_that_clustered_the_test_subject_is_refused(mini_cohort):
 @pytest.fixture(scope="module")
 def frame_table(mini_cohort):
     roles = resolve_roles(mini_cohort["index"]["subject"])
-    return build_frame_table(mini_cohort["index"], mini_cohort["cycles"], interim_root=mini_cohort["interim_root"],
-                             video_root=mini_cohort["video_root"], raw_root=mini_cohort["root"], roles=roles,
-                             rate_hz=5.0, transition_window_s=2.0)
+    return build_frame_table(
+        mini_cohort["index"],
+        mini_cohort["cycles"],
+        interim_root=mini_cohort["interim_root"],
+        video_root=mini_cohort["video_root"],
+        raw_root=mini_cohort["root"],
+        roles=roles,
+        rate_hz=5.0,
+        transition_window_s=2.0,
+    )
 
 
 def test_frame_table_tags_cycles_manual_labels_and_transitions(frame_table):
     frames, folders = frame_table
     assert set(folders) == {f"{s}/route/1" for s in ("A1", "A2", "A3", "A4")}
     assert frames.groupby(SUBJECT).size().between(145, 152).all()  # 30 s at 5 Hz
-    assert dict(frames.groupby(SUBJECT)[ROLE].first()) == {"A1": "train", "A2": "train", "A3": "test", "A4": "new_building"}
+    assert dict(frames.groupby(SUBJECT)[ROLE].first()) == {
+        "A1": "train",
+        "A2": "train",
+        "A3": "test",
+        "A4": "new_building",
+    }
     a1 = frames[frames[SUBJECT] == "A1"]
     # cycles run 0.5 .. 29.5 s: frames before the first cycle have no label
-    assert (a1.loc[a1["time_s"] < 0.5, MODE] == "").all() and (a1.loc[a1["time_s"].between(0.6, 9.4), MODE] == "flat").all()
+    assert (a1.loc[a1["time_s"] < 0.5, MODE] == "").all() and (
+        a1.loc[a1["time_s"].between(0.6, 9.4), MODE] == "flat"
+    ).all()
     assert set(a1[MANUAL]) == {"flat", "stair_ascent", "stair_descent"}
     # transition frames lie in the 2 s before each change of the cycle label / manual label
     t_tr = a1.loc[a1[MANUAL_TRANSITION], "time_s"].to_numpy()
@@ -73,8 +87,17 @@ def test_training_frames_never_include_test_or_new_building_subjects(frame_table
 
 
 def _params(**over):
-    base = {"image_size": 32, "n_seeds": 2, "head_epochs": 20, "head_learning_rate": 0.01, "filter_frames": 3,
-            "max_lead_s": 4.0, "max_lag_s": 2.0, "batch_size": 64, "num_threads": 1}
+    base = {
+        "image_size": 32,
+        "n_seeds": 2,
+        "head_epochs": 20,
+        "head_learning_rate": 0.01,
+        "filter_frames": 3,
+        "max_lead_s": 4.0,
+        "max_lag_s": 2.0,
+        "batch_size": 64,
+        "num_threads": 1,
+    }
     return params.validate_section("vision", {**base, **over}, profile="smoke")
 
 
@@ -142,8 +165,13 @@ def test_same_parameters_give_the_same_metrics_with_or_without_the_cache(frame_t
 
 def test_missing_recordings_or_cycle_labels_are_named(mini_cohort, tmp_path):
     roles = resolve_roles(mini_cohort["index"]["subject"])
-    kw = dict(interim_root=mini_cohort["interim_root"], raw_root=mini_cohort["root"], roles=roles, rate_hz=5.0,
-              transition_window_s=2.0)
+    kw = dict(
+        interim_root=mini_cohort["interim_root"],
+        raw_root=mini_cohort["root"],
+        roles=roles,
+        rate_hz=5.0,
+        transition_window_s=2.0,
+    )
     one = mini_cohort["index"].iloc[:1]
     with pytest.raises(FileNotFoundError, match="A1/route/1.*video_root"):
         build_frame_table(one, mini_cohort["cycles"], video_root=tmp_path, **kw)
@@ -162,7 +190,8 @@ def test_fine_tuning_path_runs_on_training_frames_only(frame_table, monkeypatch)
         return real(backbone, head, images, labels, **kw)
 
     monkeypatch.setattr(study, "fine_tune", spy)
-    res = run_study(frames, folders, _params(n_seeds=1, finetune_epochs=1, finetune_batch_size=64, head_epochs=5),
-                    cache_dir=None)
+    res = run_study(
+        frames, folders, _params(n_seeds=1, finetune_epochs=1, finetune_batch_size=64, head_epochs=5), cache_dir=None
+    )
     assert seen == [int(training_mask(frames).sum())] * len(MODELS)
     assert res.per_seed["overall_accuracy"].between(0, 1).all() and len(res.per_seed) == len(MODELS)
