@@ -4,7 +4,7 @@ Every number the dissertation reports that this study reproduces is typed in
 exactly once, in ``analysis/reference/dissertation_values.yaml``, with its
 chapter, section, table or figure, a verbatim quote of the text that carries it,
 where this run's counterpart is read (a chapter's ``results/<chapter>/metrics.json``)
-and the rule that decides whether the two agree (:mod:`analysis.summary.rules`).
+and the rule that decides whether the two agree (:mod:`analysis.reference.rules`).
 
 Examples
 --------
@@ -25,10 +25,12 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from ..chapters import CHAPTERS
+
 #: The data file, inside the package.
 VALUES_FILE: Path = Path(__file__).with_name("dissertation_values.yaml")
 
-#: Rule kinds :mod:`analysis.summary.rules` knows (the yaml is checked against this list).
+#: Rule kinds :mod:`analysis.reference.rules` knows (the yaml is checked against this list).
 RULE_KINDS: tuple[str, ...] = (
     "within_abs",
     "within_rel",
@@ -92,9 +94,17 @@ class MetricSpec(_Model):
     def _listify(cls, v: Any) -> Any:
         return [v] if isinstance(v, str) else v
 
+    @field_validator("chapter")
+    @classmethod
+    def _known_chapter(cls, v: str) -> str:
+        keys = [c.results_key for c in CHAPTERS if c.number is not None]
+        if v not in keys:
+            raise ValueError(f"unknown results key {v!r}; the chapter table (analysis/chapters.py) has {keys}")
+        return v
+
 
 class Rule(_Model):
-    """An agreement rule: ``kind`` and its settings (see :mod:`analysis.summary.rules`)."""
+    """An agreement rule: ``kind`` and its settings (see :mod:`analysis.reference.rules`)."""
 
     kind: str
     why: str = Field(min_length=1)
@@ -243,3 +253,7 @@ def normalise_text(text: str) -> str:
     'was determined for'
     """
     return re.sub(r"\s+", " ", re.sub(r"-\s*\n\s*", "", text)).strip()
+
+
+# The chapter notebooks' comparison table (imported last: it uses the names above).
+from .compare import comparison_table  # noqa: E402, F401

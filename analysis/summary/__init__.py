@@ -1,7 +1,7 @@
 """The reviewer's report: the dissertation's values beside this run's, and the offline HTML report.
 
-- :mod:`analysis.summary.metrics`: reading ``results/<chapter>/metrics.json`` by path.
-- :mod:`analysis.summary.rules`: the agreement rule of each value.
+- :mod:`analysis.reference.metrics`: reading ``results/<chapter>/metrics.json`` by path.
+- :mod:`analysis.reference.rules`: the agreement rule of each value.
 - :mod:`analysis.summary.table`: the summary table (``reports/summary.md``) and the check.
 - :mod:`analysis.summary.html`: ``reports/index.html`` and the rendered notebooks.
 - :mod:`analysis.summary.compare`: the values that differ between two runs (determinism).

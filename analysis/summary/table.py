@@ -22,8 +22,8 @@ from pathlib import Path
 
 from ..paths import RESULTS_DIR
 from ..reference import ReferenceValue, load_reference_values
-from .metrics import ChapterResult, read_chapter
-from .rules import Verdict, evaluate
+from ..reference.metrics import ChapterMetrics, read_chapter
+from ..reference.rules import Verdict, evaluate
 
 COLUMNS: tuple[str, ...] = (
     "id",
@@ -94,7 +94,7 @@ def build_rows(values: Sequence[ReferenceValue] | None = None, *, results_dir: P
         One per reference value, in the values' order.
     """
     values = list(values) if values is not None else load_reference_values()
-    chapters: dict[str, ChapterResult] = {c: read_chapter(c, results_dir) for c in chapters_of(values)}
+    chapters: dict[str, ChapterMetrics] = {c: read_chapter(c, results_dir) for c in chapters_of(values)}
     rows = []
     for v in values:
         ch = chapters.get(v.metric.chapter) if v.metric else None

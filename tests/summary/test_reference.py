@@ -136,3 +136,28 @@ def test_loader_names_file_entry_and_problem(tmp_path):
 
 def test_the_packaged_file_is_the_default():
     assert VALUES_FILE.is_file() and VALUES_FILE.parent.name == "reference"
+
+
+def test_comparison_table_lists_only_the_chapters_values_and_judges_them():
+    from analysis.reference import comparison_table, load_reference_values
+
+    values = load_reference_values()
+    ch5 = [v.id for v in values if v.metric is not None and v.metric.chapter == "ch5"]
+    agree = comparison_table("ch5", {"chosen_k": 3}, profile="default")
+    assert list(agree["id"]) == ch5
+    assert agree.set_index("id").loc["ch5.chosen_k", "agrees"] == "yes"
+    differ = comparison_table("ch5", {"chosen_k": 5}, profile="default")
+    assert differ.set_index("id").loc["ch5.chosen_k", "agrees"] == "no"
+    # values the metrics lack are reported as missing, never silently dropped
+    assert (differ["agrees"] == "missing").sum() >= len(ch5) - 5
+
+
+def test_reference_values_name_results_keys_of_the_chapter_table():
+    import pytest
+    from pydantic import ValidationError
+
+    from analysis.reference import MetricSpec
+
+    MetricSpec(chapter="ch4", path="x")
+    with pytest.raises(ValidationError, match="chapter table"):
+        MetricSpec(chapter="ch9", path="x")

@@ -36,16 +36,16 @@ Rules (``ref`` = the dissertation's value, ``run`` = this run's):
 Examples
 --------
 >>> from analysis.reference import ReferenceValue
->>> from analysis.summary.metrics import ChapterResult
+>>> from analysis.reference.metrics import ChapterMetrics
 >>> ref = ReferenceValue.model_validate({"id": "ch5.chosen_k", "chapter": 5, "quantity": "K", "value": 3,
 ...     "unit": "", "where": {"section": "5.3"}, "quote": "K=3 ...", "metric": {"chapter": "ch5", "path": "chosen_k"},
 ...     "rule": {"kind": "equals", "why": "integer"}})
->>> v = evaluate(ref, ChapterResult("ch5", "run", "synthetic cohort", "smoke", {"chosen_k": 3}))
+>>> v = evaluate(ref, ChapterMetrics("ch5", "run", "synthetic cohort", "smoke", {"chosen_k": 3}))
 >>> (v.agrees, v.run_text)
 ('yes', '3')
->>> evaluate(ref, ChapterResult("ch5", "run", "synthetic cohort", "smoke", {"chosen_k": 4})).agrees
+>>> evaluate(ref, ChapterMetrics("ch5", "run", "synthetic cohort", "smoke", {"chosen_k": 4})).agrees
 'no'
->>> evaluate(ref, ChapterResult("ch5", "not run")).agrees
+>>> evaluate(ref, ChapterMetrics("ch5", "not run")).agrees
 'not run'
 """
 
@@ -56,8 +56,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ..reference import ReferenceValue
-from .metrics import ChapterResult, as_number, reduce_numbers, resolve, resolve_first
+from . import ReferenceValue
+from .metrics import ChapterMetrics, as_number, reduce_numbers, resolve, resolve_first
 
 AGREEMENTS: tuple[str, ...] = ("yes", "no", "n/a", "missing", "not run")
 
@@ -322,7 +322,7 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
     raise ValueError(f"{ref.id}: unknown rule kind {kind!r}")
 
 
-def evaluate(ref: ReferenceValue, chapter: ChapterResult | None) -> Verdict:
+def evaluate(ref: ReferenceValue, chapter: ChapterMetrics | None) -> Verdict:
     """Apply ``ref``'s rule to its chapter's metrics (``None`` or status "not run": not run yet)."""
     if ref.metric is None:
         return _apply(ref, {})

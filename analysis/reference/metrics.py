@@ -33,7 +33,7 @@ _TOKEN = re.compile(r"\{[^}]*\}|[^.]+")
 
 
 @dataclass(frozen=True)
-class ChapterResult:
+class ChapterMetrics:
     """One chapter's metrics file, or why it is absent.
 
     Attributes
@@ -58,7 +58,7 @@ class ChapterResult:
     error: str | None = None
 
 
-def read_chapter(chapter: str, results_dir: Path = RESULTS_DIR) -> ChapterResult:
+def read_chapter(chapter: str, results_dir: Path = RESULTS_DIR) -> ChapterMetrics:
     """Read ``<results_dir>/<chapter>/metrics.json``.
 
     Examples
@@ -69,14 +69,14 @@ def read_chapter(chapter: str, results_dir: Path = RESULTS_DIR) -> ChapterResult
     """
     path = Path(results_dir) / chapter / "metrics.json"
     if not path.is_file():
-        return ChapterResult(chapter, "not run")
+        return ChapterMetrics(chapter, "not run")
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
         if not isinstance(doc, dict) or not isinstance(doc.get("metrics"), dict):
             raise ValueError("expected an object with a `metrics` mapping")
     except (OSError, ValueError) as exc:
-        return ChapterResult(chapter, "unreadable", error=f"{path}: {exc}")
-    return ChapterResult(chapter, "run", doc.get("data_source"), doc.get("profile"), doc["metrics"])
+        return ChapterMetrics(chapter, "unreadable", error=f"{path}: {exc}")
+    return ChapterMetrics(chapter, "run", doc.get("data_source"), doc.get("profile"), doc["metrics"])
 
 
 def _tokens(path: str) -> list[str]:

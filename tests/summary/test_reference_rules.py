@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from analysis.reference import ReferenceValue
-from analysis.summary.metrics import ChapterResult, as_number, reduce_numbers, resolve
-from analysis.summary.rules import evaluate, fmt
+from analysis.reference.metrics import ChapterMetrics, as_number, reduce_numbers, resolve
+from analysis.reference.rules import evaluate, fmt
 
 
 def ref(value=3, *, kind="within_abs", path="x", unit="", profiles=None, metric_extra=None, **rule):
@@ -27,7 +27,7 @@ def ref(value=3, *, kind="within_abs", path="x", unit="", profiles=None, metric_
 
 
 def run(metrics, profile="default"):
-    return ChapterResult("ch5", "run", "synthetic cohort", profile, metrics)
+    return ChapterMetrics("ch5", "run", "synthetic cohort", profile, metrics)
 
 
 def agrees(r, metrics, profile="default"):
@@ -83,8 +83,8 @@ def test_within_sd_uses_the_dissertations_sd():
             "rule": {"kind": "within_sd", "why": "t", "k": 2},
         }
     )
-    assert evaluate(r, ChapterResult("ch4", "run", "s", "default", {"x": 0.919})).agrees == "yes"
-    assert evaluate(r, ChapterResult("ch4", "run", "s", "default", {"x": 0.921})).agrees == "no"
+    assert evaluate(r, ChapterMetrics("ch4", "run", "s", "default", {"x": 0.919})).agrees == "yes"
+    assert evaluate(r, ChapterMetrics("ch4", "run", "s", "default", {"x": 0.921})).agrees == "no"
 
 
 def test_percent_and_reduce():
@@ -144,8 +144,8 @@ def test_argmax_and_confusion_recall():
 def test_status_not_run_missing_profiles_and_info():
     r = ref(3, kind="equals", path="k")
     assert evaluate(r, None).agrees == "not run"
-    assert evaluate(r, ChapterResult("ch5", "not run")).agrees == "not run"
-    assert evaluate(r, ChapterResult("ch5", "unreadable", error="bad json")).agrees == "missing"
+    assert evaluate(r, ChapterMetrics("ch5", "not run")).agrees == "not run"
+    assert evaluate(r, ChapterMetrics("ch5", "unreadable", error="bad json")).agrees == "missing"
     assert agrees(r, {"other": 3}) == "missing"
     assert agrees(r, {"k": "three"}) == "missing"
     full_only = ref(3, kind="equals", path="k", profiles=["full"])
