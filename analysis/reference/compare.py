@@ -23,9 +23,9 @@ from typing import Any
 
 import pandas as pd
 
-from . import ReferenceValue, load_reference_values
 from .metrics import ChapterMetrics
 from .rules import evaluate
+from .values import ReferenceValue, load_reference_values
 
 __all__ = ["COLUMNS", "comparison_table"]
 

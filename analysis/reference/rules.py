@@ -56,8 +56,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from . import ReferenceValue
 from .metrics import ChapterMetrics, as_number, reduce_numbers, resolve, resolve_first
+from .values import ReferenceValue
 
 AGREEMENTS: tuple[str, ...] = ("yes", "no", "n/a", "missing", "not run")
 
