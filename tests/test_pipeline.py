@@ -1,4 +1,4 @@
-"""The pipeline's wiring: dvc.yaml stages, notebooks, the lock, CI and README."""
+"""The pipeline's wiring: dvc.yaml stages, notebooks, the lock, CI and README (generation: test_pipeline_generated)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import yaml
 
 from analysis import params
 from analysis.paths import PROJECT_ROOT
-from tests.pipeline_spec import KERNEL, analysis_modules_used, load_dvc, notebook_stages
+from tests.pipeline_spec import KERNEL, analysis_modules_used, covered, load_dvc, notebook_stages, stage_code_used
 
 NOTEBOOKS = sorted((PROJECT_ROOT / "notebooks").glob("*.ipynb"))
 STAGES = notebook_stages()
@@ -65,8 +65,8 @@ def test_notebook_stage_depends_on_exactly_what_it_reads(stage):
     assert f'validate_section(\\"{stage.section}\\"' in source, "the notebook validates the section it receives"
     used = analysis_modules_used(PROJECT_ROOT / stage.notebook)
     assert "analysis/params.py" in used
-    covered = lambda f: any(f == d or f.startswith(d.rstrip("/") + "/") for d in stage.deps)  # noqa: E731
-    missing = sorted(f for f in used if not covered(f))
+    used |= stage_code_used(stage)  # the stage's own schema too (imported by name when the section is validated)
+    missing = sorted(f for f in used if not covered(f, stage.deps))
     assert not missing, f"stage {stage.name} uses {missing} but does not list them as deps"
 
 
@@ -135,7 +135,7 @@ def test_every_ingest_source_has_a_stage_that_depends_on_its_raw_root():
     sources = yaml.safe_load((PROJECT_ROOT / "params.yaml").read_text())["ingest"]["sources"]
     for name, spec in sources.items():
         st = stages[f"ingest@{name}"]
-        assert spec["root"] in st.deps and "analysis/io" in st.deps
+        assert spec["root"] in st.deps and covered("analysis/io/ingest.py", st.deps)
         assert st.params == ["profile", "ingest"]
         assert st.outs == [f"data/interim/{name}"]
     data = stages["data"]

@@ -9,7 +9,7 @@ import pytest
 
 from analysis.io.lab import LabDataset
 from analysis.io.mvnx import MvnxDataset, read_mvnx
-from analysis.params import CoordinationCohortParams, TerrainCohortParams
+from analysis.synth.params import CoordinationCohortParams, TerrainCohortParams
 from analysis.synth import cohort
 
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .gait import CycleSegmenter, mean_sd_curves
-from .io.dataset import Dataset
+from ..gait import CycleSegmenter, mean_sd_curves
+from ..io.dataset import Dataset
 
 
 def summarise(index: pd.DataFrame) -> pd.DataFrame:
@@ -230,7 +230,7 @@ def compare_mean_cycles(a: ActivityCycles, b: ActivityCycles) -> pd.DataFrame:
 
 def plot_activity_overview(ac: ActivityCycles, *, ncols: int = 3):
     """Mean +/- SD of each channel over the pooled cycles of one activity; returns the figure."""
-    from .plotting import PALETTE, new_figure
+    from ..plotting import PALETTE, new_figure
 
     n = len(ac.channels)
     nrows = int(np.ceil(n / ncols))
@@ -286,7 +286,7 @@ def course_errors(
     """
     from pathlib import Path
 
-    from .io.poses import align_poses, read_pose_bag
+    from ..io.poses import align_poses, read_pose_bag
 
     course_dir = Path(course_dir)
     design = pd.read_csv(course_dir / "trials.csv")
@@ -316,7 +316,7 @@ def plot_course(scene: dict, truth: pd.DataFrame, estimate: pd.DataFrame, *, tit
     """Top view of the course regions with one trial's truth and estimate (columns ``x_m, y_m``)."""
     from matplotlib.patches import Polygon
 
-    from .plotting import PALETTE, new_figure
+    from ..plotting import PALETTE, new_figure
 
     fig, ax = new_figure(aspect=0.62)
     colours = {"W": "0.92", "R": "#cfe3f3", "SA": "#f6dcb8", "P": "#d9ecd0", "SD": "#f1c9c0"}
@@ -360,7 +360,7 @@ def camera_sample_frames(
     ground truth (``terrain`` per kinematics frame); kinematics time = video
     time - ``camera_start_offset_s``. Returns a figure (two rows).
     """
-    from .plotting import new_figure
+    from ..plotting import new_figure
 
     t_video = np.asarray(video.timestamps_s) - camera_start_offset_s
     terrain = truth["terrain"].to_numpy()

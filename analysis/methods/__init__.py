@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from . import stats
+from .. import stats
 
 # --------------------------------------------------------------------------
 # Data of the worked examples (exactly as printed in their sources)
@@ -349,3 +349,12 @@ def example_studies(
         ttest = stats.paired_ttest(base, other, alpha=alpha)
         out.append({"true_diff": float(mu), "tost": tost, "ttest": ttest})
     return out
+
+
+def __getattr__(name: str) -> Any:
+    # the chapter's entry point (``run``) lives in .chapter, which imports this module: loaded on first use
+    if name in ("run", "MethodsResult"):
+        from . import chapter
+
+        return getattr(chapter, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

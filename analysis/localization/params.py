@@ -1,0 +1,132 @@
+"""The parameter schema of the ``localization`` section of ``params.yaml``.
+
+Read by the Chapter 3 stage (``notebooks/03_localization.ipynb``).
+Only this stage imports this module (``analysis.params.REGISTRY`` names it and
+imports it when the section is validated), so editing it reruns only this stage.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from ..params_base import Section
+
+__all__ = ["LocalizationCNNParams", "LocalizationParams"]
+
+
+class LocalizationCNNParams(Section):
+    """The time-history classifier (:class:`analysis.localization.cnn.TimeHistoryClassifier`).
+
+    Attributes
+    ----------
+    channels
+        Filters of each Conv1d block (``same`` padding, ReLU).
+    kernel_size
+        Temporal kernel of every convolution (timesteps).
+    hidden_size, dropout
+        Dense layer after the convolutions and its dropout.
+    epochs, batch_size, learning_rate, weight_decay
+        Adam training with cross-entropy (fixed number of epochs).
+    device
+        ``cpu``, ``cuda`` or null (CUDA when available).
+    """
+
+    channels: list[int] = Field(min_length=1)
+    kernel_size: int = Field(ge=1, le=21)
+    hidden_size: int = Field(ge=1, le=4096)
+    dropout: float = Field(ge=0, lt=1)
+    epochs: int = Field(ge=1, le=1000)
+    batch_size: int = Field(ge=1)
+    learning_rate: float = Field(gt=0, lt=1)
+    weight_decay: float = Field(default=0.0, ge=0)
+    device: Literal["cpu", "cuda"] | None = None
+
+    @model_validator(mode="after")
+    def _positive(self) -> LocalizationCNNParams:
+        if any(c < 1 for c in self.channels):
+            raise ValueError("channels must be positive")
+        return self
+
+
+class LocalizationParams(Section):
+    """Parameters of the Chapter 3 stage (``notebooks/03_localization.ipynb``).
+
+    Attributes
+    ----------
+    course_dir
+        The course recordings (``trials.csv`` and per-subject folders); relative to the output root.
+    source
+        Read the ROS bags (``bag``) or the logger CSVs (``csv``).
+    estimate_topic, truth_topic
+        Bag topics of the Tango estimate and the Vicon truth.
+    max_gap_s
+        Truth gaps wider than this are not interpolated across.
+    subjects
+        Subjects to analyse (null: all).
+    truth_use_z, device_height_m, z_tol_m
+        True regions from the Vicon (X, Y) only (false), or also checking the regions' floor heights
+        with the Vicon Z minus the device height (+/- ``z_tol_m``).
+    window
+        Timesteps of history of the CNN (20 at 60 Hz ~ 320 ms, less than half a gait cycle).
+    cnn
+        Architecture and training of the CNN.
+    train_stride
+        Train on every n-th window of the training trials (neighbours share all but one timestep).
+    split, n_folds
+        ``loto``: each trial of a subject and map is the test trial once (the dissertation);
+        ``group_kfold``: ``n_folds`` groups of trials.
+    seed
+        Base seed of the folds and the networks (fold ``i`` uses ``seed + i``).
+    n_threads
+        torch CPU threads (null: torch's default).
+    match_max_lag_s
+        Largest time between a true transition and the estimated one it is matched with.
+    transition_alias
+        Region renaming for the transition types (``{P: W}``: the platform counts as level walking, giving the
+        dissertation's six types W<->R, W<->SA, W<->SD).
+    anticipation_horizons_s
+        Horizons of the anticipatory CNN (trained to predict the region this far ahead; empty: none).
+    min_subjects_for_tests
+        Fewest subjects for the ANOVAs and t-tests (fewer: reported as skipped).
+    example_map, example_speed
+        Condition of the example trajectory (Fig 3.4: MAP8, fast).
+    progress
+        tqdm progress bars.
+    data_source
+        What the outputs are labelled.
+    """
+
+    course_dir: str = Field(min_length=1)
+    source: Literal["bag", "csv"] = "bag"
+    estimate_topic: str = "/tango/pose"
+    truth_topic: str = "/vicon/shank"
+    max_gap_s: float = Field(default=0.1, gt=0)
+    subjects: list[str] | None = None
+    truth_use_z: bool = False
+    device_height_m: float = Field(default=0.4, ge=0)
+    z_tol_m: float = Field(default=0.0, ge=0)
+    window: int = Field(ge=2, le=600)
+    cnn: LocalizationCNNParams
+    train_stride: int = Field(default=1, ge=1, le=60)
+    split: Literal["loto", "group_kfold"] = "loto"
+    n_folds: int | None = Field(default=None, ge=2)
+    seed: int = Field(ge=0)
+    n_threads: int | None = Field(default=None, ge=1, le=64)
+    match_max_lag_s: float = Field(gt=0)
+    transition_alias: dict[str, str] = Field(default_factory=dict)
+    anticipation_horizons_s: list[float] = Field(default_factory=list)
+    min_subjects_for_tests: int = Field(default=3, ge=2)
+    example_map: Literal["MAP1", "MAP4", "MAP8"] = "MAP8"
+    example_speed: Literal["fast", "comfortable"] = "fast"
+    progress: bool = True
+    data_source: Literal["synthetic cohort", "real public mocap", "user data"] = "synthetic cohort"
+
+    @model_validator(mode="after")
+    def _check(self) -> LocalizationParams:
+        if self.split == "group_kfold" and self.n_folds is None:
+            raise ValueError("split group_kfold needs n_folds")
+        if any(h <= 0 for h in self.anticipation_horizons_s):
+            raise ValueError("anticipation_horizons_s must be > 0")
+        return self
