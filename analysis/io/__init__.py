@@ -12,8 +12,8 @@ format                    reader                                          datase
 ========================  ==============================================  ==========================
 Xsens MVNX (v3, v4)       :func:`~analysis.io.mvnx.read_mvnx`             :class:`~analysis.io.mvnx.MvnxDataset`
 lab CSV export            :func:`~analysis.io.lab.read_lab_trial`         :class:`~analysis.io.lab.LabDataset`
-BVH, ASF/AMC              :func:`~analysis.io.mocap.read_bvh`,            :class:`~analysis.io.mocap.PublicMocapDataset`
-                          :func:`~analysis.io.mocap.read_asf_amc`
+BVH, ASF/AMC              :func:`~analysis.io.bvh.read_bvh`,              :class:`~analysis.io.public_mocap.PublicMocapDataset`
+                          :func:`~analysis.io.acclaim.read_asf_amc`
 Pupil Labs Core           :func:`~analysis.io.pupil.read_pupil`
 poses (ROS bag, CSV log)  :func:`~analysis.io.poses.read_pose_bag`,
                           :func:`~analysis.io.poses.read_pose_csv`
@@ -21,6 +21,10 @@ interim parquet           :func:`~analysis.io.interim.read_trial_parquet`  :clas
 ========================  ==============================================  ==========================
 
 Suit-camera synchronisation: :func:`~analysis.io.sync.match_video_to_kinematics`.
+Rotations, forward kinematics and the canonical joint angles the mocap readers
+share: :mod:`analysis.io.kinematics` (and :mod:`analysis.io.mocap_angles` for
+a parsed recording); the public mocap's licences and credits:
+:data:`~analysis.io.mocap_credits.COLLECTIONS`.
 The heavier readers are imported on first use (``from analysis.io import read_mvnx`` works).
 """
 
@@ -41,9 +45,24 @@ _LAZY = {
     "read_lab_trial": "lab",
     "write_lab_trial": "lab",
     "LabDataset": "lab",
-    "read_bvh": "mocap",
-    "read_asf_amc": "mocap",
-    "PublicMocapDataset": "mocap",
+    "read_bvh": "bvh",
+    "parse_bvh": "bvh",
+    "BvhMotion": "bvh",
+    "detect_prepended_pose": "bvh",
+    "pose_steps_deg": "bvh",
+    "read_asf_amc": "acclaim",
+    "parse_asf": "acclaim",
+    "parse_amc": "acclaim",
+    "AsfSkeleton": "acclaim",
+    "AmcMotion": "acclaim",
+    "euler_matrices": "kinematics",
+    "zxy_angles": "kinematics",
+    "joint_angles": "mocap_angles",
+    "joint_positions": "mocap_angles",
+    "segment_alignment": "mocap_angles",
+    "PublicMocapDataset": "public_mocap",
+    "COLLECTIONS": "mocap_credits",
+    "normalise_activity": "public_mocap",
     "read_pupil": "pupil",
     "write_pupil_recording": "pupil",
     "PupilVideo": "pupil",

@@ -1,4 +1,8 @@
-"""The lab's exported CSV layout (Sharma et al. 2023, Scientific Data): reader, writer, dataset.
+"""The lab's exported CSV layout (Sharma et al. 2023, Scientific Data): reader and dataset.
+
+The writer is :func:`~analysis.io.lab_writer.write_lab_trial` and the layout's
+file and column names and the ``userStats.csv`` reader are in
+:mod:`analysis.io.lab_layout`; all are importable from here too.
 
 Layout of "A Non-Laboratory Gait Dataset of Full Body Kinematics and Egocentric
 Vision" as exported by the lab's MATLAB pipeline::
@@ -78,10 +82,8 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 import os
-import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -89,11 +91,25 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..atomic import atomic_open, atomic_path
-from .constants import JOINTS, LAB_PLANE_NAMES, PLANES, TIME_INDEX, kinematics_columns
+from .constants import JOINTS, PLANES, TIME_INDEX, kinematics_columns
 from .dataset import Dataset
 from .errors import DataFormatError
-from .mvnx import _canonical_joint
+from .lab_layout import (
+    _COM,
+    _PLANE_FROM_LAB,
+    _RESERVED,
+    _SERIES,
+    FRAME_NAME_FORMAT,
+    FRAMES_DIR,
+    LAB_CSV_NAME,
+    TIME_COLUMNS,
+    USER_STATS_NAME,
+    _find_csv,
+    _lab_column,
+    read_user_stats,
+)
+from .lab_writer import write_lab_trial
+from .mvnx_format import _canonical_joint
 from .trial import Trial
 
 __all__ = [
@@ -107,36 +123,6 @@ __all__ = [
     "read_user_stats",
     "write_lab_trial",
 ]
-
-#: Name of the per-trial kinematics table.
-LAB_CSV_NAME = "jointDataRaw.csv"
-#: Name of the per-subject anthropometrics table.
-USER_STATS_NAME = "userStats.csv"
-#: Folder of head-camera images, next to the CSV.
-FRAMES_DIR = "frames"
-#: File names of the head-camera images (numbered from 1, like ffmpeg).
-FRAME_NAME_FORMAT = "op-%08d.jpg"
-#: Time columns in order of preference, with their factor to seconds.
-TIME_COLUMNS: dict[str, float] = {"relTime": 1e-3, "time_s": 1.0, "time": 1.0, "absTime": 1.0}
-
-_PLANE_FROM_LAB = {**LAB_PLANE_NAMES, "Transverse": "Transverse"}
-_PLANE_TO_LAB = {v: k for k, v in LAB_PLANE_NAMES.items()}
-_SERIES = re.compile(r"^(ang|vel|acc)_(.+)_([A-Za-z]+)$")
-_COM = re.compile(r"^COM_([xyz])$")
-_UNIT = re.compile(r"^(.*?)\s*[\(\[]\s*(m|cm|mm)\s*[\)\]]\s*$", re.IGNORECASE)
-_UNIT_FACTOR = {"m": 1.0, "cm": 0.01, "mm": 0.001}
-_RESERVED = {*TIME_COLUMNS, "frames", "uid"}
-
-
-def _lab_column(prefix: str, joint: str, plane: str) -> str:
-    return f"{prefix}_{joint}_{_PLANE_TO_LAB[plane]}"
-
-
-def _find_csv(trial_dir: Path) -> Path | None:
-    for candidate in (trial_dir / LAB_CSV_NAME, trial_dir / "raw" / LAB_CSV_NAME):
-        if candidate.is_file():
-            return candidate
-    return None
 
 
 # --------------------------------------------------------------------------------------
@@ -263,77 +249,6 @@ def _check_nan_runs(csv_path: Path, values: np.ndarray, names: Sequence[str], ro
                 f"at most {limit} consecutive missing values (max_nan_run)",
                 f"{b - a + 1} consecutive NaN",
             )
-
-
-# --------------------------------------------------------------------------------------
-# user stats
-# --------------------------------------------------------------------------------------
-
-
-def _stat_key(name: str) -> tuple[str, str | None]:
-    name = str(name).strip()
-    unit = None
-    m = _UNIT.match(name)
-    if m:
-        name, unit = m.group(1), m.group(2).lower()
-    return re.sub(r"[\s_]+", "", name).lower(), unit
-
-
-def read_user_stats(path: str | os.PathLike) -> dict[str, Any]:
-    """Read a subject's ``userStats.csv``; return ``height_m``, ``arm_span_m`` and the raw row.
-
-    Accepts the lab's wide layout (a header row with ``Body Height``, ``Arm Span``
-    and other columns, then one row of values) and a two-column ``name,value``
-    layout. See the module notes for how units are decided.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise DataFormatError(
-            path, "file", f"{USER_STATS_NAME} with 'Body Height' and 'Arm Span' for this subject", "no such file"
-        )
-    try:
-        table = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
-        raise DataFormatError(path, "file", "a CSV table", str(err).strip()) from None
-    raw: dict[str, str] = {}
-    wanted = {"bodyheight", "armspan"}
-    first_column = [str(table.columns[0]), *table.iloc[:, 0].astype(str)] if table.shape[1] >= 2 else []
-    if wanted & {_stat_key(c)[0] for c in first_column[1:]}:
-        # two-column "name,value" layout (with or without a header row)
-        pairs = [(str(table.columns[0]), str(table.columns[1]))]
-        pairs += [(str(a), str(b)) for a, b in table.iloc[:, :2].itertuples(index=False)]
-        raw = {a.strip(): b.strip() for a, b in pairs}
-    else:
-        if len(table) < 1:
-            raise DataFormatError(path, "line 2", "one row of values under the header", "no rows")
-        raw = {str(c).strip(): str(v).strip() for c, v in table.iloc[0].items()}
-    out: dict[str, Any] = {"user_stats": raw, "user_stats_units": {}}
-    for key, label, meta in (("bodyheight", "Body Height", "height_m"), ("armspan", "Arm Span", "arm_span_m")):
-        found = [name for name in raw if _stat_key(name)[0] == key]
-        if not found:
-            raise DataFormatError(path, "header", f"a {label!r} field", f"fields {list(raw)}")
-        name = found[0]
-        unit = _stat_key(name)[1]
-        try:
-            value = float(raw[name])
-        except ValueError:
-            raise DataFormatError(path, f"field {name!r}", "a number", repr(raw[name])) from None
-        if unit is not None:
-            how = f"{unit} (from the header)"
-        elif 0.3 <= value <= 3.0:
-            unit, how = "m", "m (value between 0.3 and 3)"
-        elif 30.0 <= value <= 300.0:
-            unit, how = "cm", "cm (value between 30 and 300)"
-        else:
-            raise DataFormatError(
-                path, f"field {name!r}", "a length in metres (0.3-3) or centimetres (30-300)", repr(raw[name])
-            )
-        metres = value * _UNIT_FACTOR[unit]
-        if not (math.isfinite(metres) and 0.3 <= metres <= 3.0):
-            raise DataFormatError(path, f"field {name!r}", "a plausible human length (0.3-3 m)", f"{metres:g} m")
-        out[meta] = round(metres, 12)
-        out["user_stats_units"][label] = how
-    return out
 
 
 # --------------------------------------------------------------------------------------
@@ -685,142 +600,6 @@ def read_lab_derivatives(
         _check_nan_runs(table.csv_path, values, table.com, table.row_lines, max_nan_run)
         out["COM"] = pd.DataFrame(values, index=index, columns=[c[-1] for c in table.com])
     return out
-
-
-# --------------------------------------------------------------------------------------
-# writer
-# --------------------------------------------------------------------------------------
-
-
-def write_lab_trial(
-    trial: Trial,
-    root: str | os.PathLike,
-    *,
-    frames: Any = None,
-    derivatives: str | Mapping[str, pd.DataFrame] | None = "gradient",
-    write_user_stats: bool = True,
-    jpeg_quality: int = 90,
-) -> Path:
-    """Write ``trial`` in the lab's layout under ``root``; every file atomically.
-
-    Parameters
-    ----------
-    trial
-        Kinematics (every joint with all three planes) become ``ang_`` columns,
-        the time ``relTime`` (ms), labels extra columns, and ``uid`` is
-        ``<subject>/<activity>/<trial>``.
-    root
-        Dataset root; the trial goes to ``<root>/<subject>/<activity>/<trial>/``.
-    frames
-        Optional head-camera images, one per kinematics row: a sequence of
-        ``(H, W, 3)`` uint8 arrays or a :class:`~analysis.io.trial.VideoStream`
-        of the same length. Written as ``frames/op-00000001.jpg`` ... (JPEG,
-        lossy) and named in a ``frames`` column. The lab's images are 320 x 240.
-    derivatives
-        ``"gradient"`` (default) writes ``vel_``/``acc_`` columns computed with
-        :func:`numpy.gradient` over time; a mapping ``{"vel": df, "acc": df}``
-        writes the given frames; ``None`` writes none.
-    write_user_stats
-        Write ``<root>/<subject>/userStats.csv`` (``Body Height``, ``Arm Span`` in
-        metres, from ``trial.metadata["height_m"]``/``["arm_span_m"]``, plus the
-        other raw fields of ``metadata["user_stats"]``).
-    jpeg_quality
-        JPEG quality of the images.
-
-    Returns
-    -------
-    pathlib.Path
-        The trial folder.
-
-    Notes
-    -----
-    Floats are written with Python's shortest round-trip representation and read
-    back with pandas' round-trip parser, so angles round-trip exactly; times go
-    through milliseconds and agree to within 1e-12 s. Images are written first
-    and the CSV last, so a trial folder is complete once its CSV exists.
-    """
-    kin = trial.kinematics
-    joints = [j for j in JOINTS if j in set(trial.joints)]
-    cols = kinematics_columns(joints)
-    missing = [c for c in cols if c not in kin.columns]
-    if missing:
-        raise ValueError(f"write_lab_trial needs all three planes of every joint; trial lacks {missing}")
-    n = len(kin)
-    t = kin.index.to_numpy(dtype=np.float64)
-    ang = kin.loc[:, cols].to_numpy(dtype=np.float64)
-
-    trial_dir = Path(root) / trial.subject_id / trial.activity / trial.trial_id
-
-    out: dict[str, Any] = {"relTime": t * 1000.0, "uid": [f"{trial.subject_id}/{trial.activity}/{trial.trial_id}"] * n}
-    for k, (j, p) in enumerate(cols):
-        out[_lab_column("ang", j, p)] = ang[:, k]
-    if derivatives is not None:
-        if isinstance(derivatives, str):
-            if derivatives != "gradient":
-                raise ValueError(f"derivatives must be 'gradient', a mapping or None, got {derivatives!r}")
-            if n > 1:
-                vel = np.gradient(ang, t, axis=0)
-                acc = np.gradient(vel, t, axis=0)
-            else:
-                vel = acc = np.zeros_like(ang)
-            given = {"vel": vel, "acc": acc}
-        else:
-            given = {}
-            for prefix, df in derivatives.items():
-                if prefix not in ("vel", "acc"):
-                    raise ValueError(f"derivatives keys must be 'vel' or 'acc', got {prefix!r}")
-                if len(df) != n:
-                    raise ValueError(f"derivatives[{prefix!r}] has {len(df)} rows, kinematics {n}")
-                given[prefix] = df.loc[:, cols].to_numpy(dtype=np.float64)
-        for prefix, values in given.items():
-            for k, (j, p) in enumerate(cols):
-                out[_lab_column(prefix, j, p)] = values[:, k]
-    if trial.labels is not None:
-        for col in trial.labels.columns:
-            name = str(col)
-            if name in out or name in _RESERVED or _SERIES.match(name) or _COM.match(name):
-                raise ValueError(f"label column {name!r} collides with a column of the layout")
-            out[name] = trial.labels[col].to_numpy()
-    table = pd.DataFrame(out)
-    stats = None
-    if write_user_stats:
-        md = trial.metadata or {}
-        if "height_m" not in md or "arm_span_m" not in md:
-            raise ValueError("write_user_stats needs trial.metadata['height_m'] and ['arm_span_m']")
-        stats = {"Body Height": float(md["height_m"]), "Arm Span": float(md["arm_span_m"])}
-        for key, value in (md.get("user_stats") or {}).items():
-            if _stat_key(key)[0] not in ("bodyheight", "armspan"):
-                stats[str(key)] = value
-    if frames is not None and len(frames) != n:
-        raise ValueError(f"frames has {len(frames)} images, kinematics {n} rows")
-
-    # everything validated: now touch the disk (user stats, images, and the CSV last)
-    trial_dir.mkdir(parents=True, exist_ok=True)
-    if stats is not None:
-        with atomic_open(trial_dir.parent.parent / USER_STATS_NAME, "w", newline="") as f:
-            pd.DataFrame([stats]).to_csv(f, index=False, lineterminator="\n")
-    if frames is not None:
-        table.insert(1, "frames", _write_frames(frames, n, trial_dir / FRAMES_DIR, jpeg_quality))
-    with atomic_open(trial_dir / LAB_CSV_NAME, "w", newline="") as f:
-        table.to_csv(f, index=False, lineterminator="\n")
-    return trial_dir
-
-
-def _write_frames(frames: Any, n: int, folder: Path, quality: int) -> list[str]:
-    from PIL import Image
-
-    folder.mkdir(parents=True, exist_ok=True)
-    get = frames.frame if hasattr(frames, "frame") else frames.__getitem__
-    names = []
-    for i in range(n):
-        img = np.asarray(get(i))
-        if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] != 3:
-            raise ValueError(f"frame {i}: expected an (H, W, 3) uint8 array, got {img.dtype} {img.shape}")
-        name = FRAME_NAME_FORMAT % (i + 1)
-        with atomic_path(folder / name) as tmp:
-            Image.fromarray(img).save(tmp, format="JPEG", quality=quality)
-        names.append(name)
-    return names
 
 
 # --------------------------------------------------------------------------------------

@@ -55,7 +55,7 @@ product); for limb segments the superior axis also matches the bone offset to
 the next joint (Bandai: local X, iClone: local Y, CMU: local Y). Knee and
 elbow flexion axes were checked as the principal axis of the distal
 segment's rotation relative to the proximal one (a hinge: 99-100 % of the
-motion for knees). :func:`analysis.io.mocap.segment_alignment` reproduces the
+motion for knees). :func:`analysis.io.mocap_angles.segment_alignment` reproduces the
 check and the test suite runs it on every real walking trial, together with
 three geometric sign checks: knee flexion equals the angle between thigh and
 shank computed from joint positions (r > 0.999, within 2 deg); hip flexion
@@ -480,7 +480,7 @@ ICLONE = SkeletonMap(
         "carry bind rotations (Spine01 about -22 deg relative to Waist), which appear as constant trunk offsets. "
         "Twist and share bones are leaves of the chain and ignored. The toe bones carry a bind rotation of about "
         "26 deg, so jBallFoot has no defensible neutral and is absent; wrists are absent. Frame 0 of several files "
-        "is a prepended bind pose (analysis.io.mocap.detect_prepended_pose)."
+        "is a prepended bind pose (analysis.io.bvh.detect_prepended_pose)."
     ),
 )
 
