@@ -4,8 +4,10 @@ The project root is the folder that holds ``params.yaml`` (the parent of this
 package). Folders follow cookiecutter-data-science: ``data/raw`` is immutable,
 ``data/interim`` and ``data/processed`` are derived; ``figures/`` and
 ``results/`` are written by the notebooks; ``reports/`` holds executed
-notebooks. The real public mocap lives outside the repository, in
-``../shared/data`` (override with the ``STUDY_SHARED_DATA`` environment variable).
+notebooks. ``data/external`` holds immutable inputs that ship with the project
+(committed to git, never a DVC output, never under :data:`OUTPUT_ROOT`): the
+real public mocap is in ``data/external/public_mocap`` (point the
+``STUDY_PUBLIC_MOCAP`` environment variable at a larger collection elsewhere).
 
 Examples
 --------
@@ -13,6 +15,8 @@ Examples
 True
 >>> results_dir("methods").relative_to(OUTPUT_ROOT).as_posix()
 'results/methods'
+>>> EXTERNAL_DIR.relative_to(PROJECT_ROOT).as_posix()
+'data/external'
 """
 
 from __future__ import annotations
@@ -26,7 +30,9 @@ PARAMS_FILE: Path = PROJECT_ROOT / "params.yaml"
 #: Where data/, figures/, results/ and reports/ live: the project root, unless
 #: ``STUDY_OUTPUT_ROOT`` is set (the notebook smoke tests use a temporary folder
 #: so that they never overwrite the pipeline's outputs). Relative paths in
-#: params.yaml (e.g. a source's root) are relative to this folder.
+#: params.yaml (e.g. a source's root) are relative to this folder, or to the
+#: project root when they name an input that ships with the project
+#: (``data/external``, see :func:`analysis.io.ingest.resolve_root`).
 OUTPUT_ROOT: Path = Path(os.environ.get("STUDY_OUTPUT_ROOT", PROJECT_ROOT)).resolve()
 
 DATA_DIR: Path = OUTPUT_ROOT / "data"
@@ -44,7 +50,12 @@ COORDINATION_MODEL_FILE: Path = MODELS_DIR / "coordination_default.pt"
 #: Chapter 5's gait-cycle mode labels (Chapter 6 reads them).
 GAIT_CYCLE_LABELS_FILE: Path = PROCESSED_DIR / "gait_cycle_labels.parquet"
 
-SHARED_DATA_DIR: Path = Path(os.environ.get("STUDY_SHARED_DATA", PROJECT_ROOT.parent / "shared" / "data")).resolve()
+#: Immutable inputs committed with the project (not derived, so inside the project even when
+#: ``STUDY_OUTPUT_ROOT`` moves the outputs elsewhere).
+EXTERNAL_DIR: Path = PROJECT_ROOT / "data" / "external"
+#: The real public mocap (BVH and ASF/AMC collections with their licences, ``MANIFEST.csv``); the
+#: ``STUDY_PUBLIC_MOCAP`` environment variable points it at a larger collection elsewhere.
+PUBLIC_MOCAP_DIR: Path = Path(os.environ.get("STUDY_PUBLIC_MOCAP", EXTERNAL_DIR / "public_mocap")).resolve()
 
 
 def ensure_dir(path: Path) -> Path:

@@ -5,9 +5,19 @@ Each source named in ``params.yaml`` (``ingest.sources``) has a layout (which
 source the stage writes, under ``data/interim/<source>/``:
 
 - one parquet file per trial (:mod:`analysis.io.interim`);
+- beside it, when the raw trial has manual labels (the synthetic cohort's
+  ground truth or a user's annotation file, found by
+  :func:`analysis.io.labels.labels_path_for`), ``<trial>.labels.parquet``:
+  the labels table unchanged (same columns, dtypes and values);
 - ``index.csv``: one row per trial with identity, paths and the per-trial QC
   (duration, stated and measured rate, missing %, gaps, joints present);
 - ``qc_ranges.csv``: per trial, joint and plane the minimum, maximum and range.
+
+Paths in the outputs are relative, as POSIX strings: ``interim_path`` and
+``labels_path`` (empty when the trial has no labels) to the interim root,
+``raw_path`` and the parquet metadata's paths to the source's root. So the
+outputs carry no machine path and are byte-identical wherever they are
+written.
 
 Raw files are only read. A file a reader rejects stops the stage with the
 reader's error (file, place, expected vs found) unless ``on_error: skip``, in
@@ -20,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -34,13 +45,20 @@ from ..atomic import atomic_open
 from .constants import JOINTS
 from .dataset import Dataset
 from .errors import DataFormatError
-from .interim import combine_indexes, interim_trial_path, write_trial_parquet  # noqa: F401 (re-export)
+from .interim import (  # noqa: F401 (re-export)
+    combine_indexes,
+    interim_labels_path,
+    interim_trial_path,
+    relative_paths,
+    write_trial_parquet,
+)
+from .labels import labels_path_for, read_labels, write_labels
 from .trial import Trial
 
 log = logging.getLogger(__name__)
 
 #: Layout name -> how to build its Dataset from ``root`` and ``options``.
-LAYOUTS: tuple[str, ...] = ("mvnx", "lab", "public_mocap")
+LAYOUTS: tuple[str, ...] = ("mvnx", "lab", "public_mocap", "course")
 
 
 def make_dataset(layout: str, root: Path, data_source: str | None, options: dict[str, Any]) -> Dataset:
@@ -55,16 +73,49 @@ def make_dataset(layout: str, root: Path, data_source: str | None, options: dict
 
         return LabDataset(root, data_source=data_source or "user data", **kw)
     if layout == "public_mocap":
-        from .mocap import PublicMocapDataset
+        from .public_mocap import PublicMocapDataset
 
         return PublicMocapDataset(root, **kw)
     raise ValueError(f"unknown layout {layout!r}; expected one of {LAYOUTS}")
 
 
-def resolve_root(root: str) -> Path:
-    """A source root from params.yaml: relative paths are relative to the project (output) root."""
+#: Folders under the output root that hold generated data: a relative source root inside them is never
+#: looked up in the project root instead (that would read another run's data).
+_GENERATED = ("data/raw", "data/interim", "data/processed")
+
+
+def resolve_root(root: str | os.PathLike) -> Path:
+    """A source root from params.yaml, as an absolute path.
+
+    A relative root is relative to the output root (:data:`analysis.paths.OUTPUT_ROOT`, where
+    generated raw data such as ``data/raw/synthetic`` is written). When it does not exist there
+    and names no generated folder, it is relative to the project root: inputs that ship with the
+    project (``data/external/public_mocap``) are found even when ``STUDY_OUTPUT_ROOT`` points
+    elsewhere.
+
+    Examples
+    --------
+    >>> resolve_root("data/external/public_mocap") == paths.PROJECT_ROOT / "data" / "external" / "public_mocap"
+    True
+    >>> resolve_root("/abs/export").as_posix()
+    '/abs/export'
+    """
     p = Path(root)
-    return p if p.is_absolute() else (paths.OUTPUT_ROOT / p).resolve()
+    if p.is_absolute():
+        return p
+    in_output = (paths.OUTPUT_ROOT / p).resolve()
+    if in_output.exists() or any(p.as_posix() == g or p.as_posix().startswith(g + "/") for g in _GENERATED):
+        return in_output
+    in_project = (paths.PROJECT_ROOT / p).resolve()
+    return in_project if in_project.exists() else in_output
+
+
+def _labels_of(trial: Trial) -> pd.DataFrame | None:
+    """The raw trial's manual labels (its labels file beside it), or None when it has none."""
+    if not trial.source_path:
+        return None
+    path = labels_path_for(trial.source_path)
+    return read_labels(path) if path.is_file() else None
 
 
 def trial_qc(trial: Trial, *, gap_factor: float) -> tuple[dict[str, Any], pd.DataFrame]:
@@ -119,6 +170,12 @@ def ingest_source(
         raise FileNotFoundError(
             f"ingest source {name!r}: root {root} does not exist (params.yaml ingest.sources.{name}.root)"
         )
+    if spec["layout"] == "course":
+        # the localisation course is poses, not joint angles: its own reader and interim form, and always the
+        # whole design (max_trials, on_error and gap_factor apply to kinematic trials only)
+        from .course import ingest_course
+
+        return ingest_course(name, root, out_root / name, **(spec.get("options") or {}))
     ds = make_dataset(spec["layout"], root, spec.get("data_source"), spec.get("options") or {})
     index = ds.index
     if max_trials is not None and len(index) > max_trials:
@@ -134,6 +191,7 @@ def ingest_source(
         base = {"source": name, "subject": row["subject"], "activity": row["activity"], "trial": row["trial"]}
         try:
             trial = sub.trial
+            labels = _labels_of(trial)
         except DataFormatError as exc:
             if on_error == "raise":
                 raise
@@ -146,7 +204,10 @@ def ingest_source(
                 f"ingest source {name!r}: two raw trials map to {target.relative_to(out_root)} "
                 f"(subject {trial.subject_id}, activity {trial.activity}, trial {trial.trial_id})"
             )
-        write_trial_parquet(trial, target, source_name=name)
+        write_trial_parquet(trial, target, source_name=name, source_root=root)
+        labels_file = None
+        if labels is not None:
+            labels_file = write_labels(labels, interim_labels_path(target))
         # descriptive columns of the source's own index (collection, style, ...), not its file paths
         extra = {k: row[k] for k in row.index if k not in base and k != "status" and "path" not in k}
         qc, rng = trial_qc(trial, gap_factor=gap_factor)
@@ -161,7 +222,8 @@ def ingest_source(
                 "data_source": trial.data_source,
                 "layout": spec["layout"],
                 "interim_path": target.relative_to(out_root).as_posix(),
-                "raw_path": paths.relative_to_root(raw) if raw else "",
+                "raw_path": relative_paths(os.path.abspath(raw), root) if raw else "",
+                "labels_path": labels_file.relative_to(out_root).as_posix() if labels_file else "",
                 "has_labels": trial.labels is not None,
                 **qc,
                 **{k: v for k, v in extra.items() if k not in qc},

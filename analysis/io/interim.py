@@ -6,7 +6,15 @@ Each file holds the kinematics (index ``time_s``, columns ``joint|plane``
 flattened to strings such as ``"jRightKnee|Sagittal"``) and, when the source
 has them, the per-frame labels as ``label|<name>`` columns. The trial's
 identity, rate, data source and metadata travel in the parquet schema metadata
-(key ``analysis.trial``, JSON), so a file is self-describing.
+(key ``analysis.trial``, JSON), so a file is self-describing. Paths in it
+(the raw file the trial came from, any path in its metadata) are stored
+relative to the source's root folder, as POSIX strings, so the same raw trial
+gives the same bytes on every machine and in every folder.
+
+A trial's manual labels (:mod:`analysis.io.labels`) lie beside its parquet as
+``<trial>.labels.parquet`` (:func:`interim_labels_path`); the ingest index names
+them in ``labels_path`` and :func:`read_trial_labels` /
+:attr:`InterimDataset.labels_` read them.
 
 Examples
 --------
@@ -35,6 +43,7 @@ from ..atomic import atomic_path
 from .constants import COLUMN_LEVELS, TIME_INDEX
 from .dataset import Dataset
 from .errors import DataFormatError
+from .labels import INTERIM_LABELS_SUFFIX, read_labels
 from .trial import Trial
 
 METADATA_KEY = b"analysis.trial"
@@ -72,12 +81,57 @@ def trial_to_frame(trial: Trial) -> pd.DataFrame:
     return kin
 
 
-def write_trial_parquet(trial: Trial, path: str | os.PathLike, *, source_name: str | None = None) -> Path:
-    """Write ``trial`` to ``path`` (parquet, zstd) atomically; return the path."""
+def relative_paths(value: Any, root: str | os.PathLike) -> Any:
+    """``value`` with every absolute path string in it (nested dicts and lists too) made relative to ``root``.
+
+    Relative paths are POSIX strings (``"S01/walk/S01_walk_1.mvnx"``; ``"."`` for
+    ``root`` itself, ``"../x"`` outside it); other values are returned unchanged.
+
+    Examples
+    --------
+    >>> relative_paths({"csv_path": "/data/lab/T01/1/jointDataRaw.csv", "n": 3, "joints": ["jL5S1"]}, "/data/lab")
+    {'csv_path': 'T01/1/jointDataRaw.csv', 'n': 3, 'joints': ['jL5S1']}
+    """
+    if isinstance(value, dict):
+        return {k: relative_paths(v, root) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(relative_paths(v, root) for v in value)
+    if isinstance(value, os.PathLike) or (isinstance(value, str) and "\n" not in value and os.path.isabs(value)):
+        p = Path(value)
+        if p.is_absolute():
+            return Path(os.path.relpath(p, os.path.abspath(root))).as_posix()
+    return value
+
+
+def write_trial_parquet(
+    trial: Trial,
+    path: str | os.PathLike,
+    *,
+    source_name: str | None = None,
+    source_root: str | os.PathLike | None = None,
+) -> Path:
+    """Write ``trial`` to ``path`` (parquet, zstd) atomically; return the path.
+
+    Parameters
+    ----------
+    trial
+        The trial (kinematics, labels, identity, metadata).
+    path
+        The target file.
+    source_name
+        The ingest source it came from (stored in the metadata).
+    source_root
+        The source's root folder: ``trial.source_path`` and every absolute path in
+        ``trial.metadata`` are stored relative to it (:func:`relative_paths`), so
+        that the file carries no machine path. ``None`` stores them as given.
+    """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     path = Path(path)
+    source_path, metadata = trial.source_path, trial.metadata
+    if source_root is not None:
+        source_path, metadata = relative_paths(source_path, source_root), relative_paths(metadata, source_root)
     table = pa.Table.from_pandas(trial_to_frame(trial), preserve_index=True)
     info = {
         "format_version": FORMAT_VERSION,
@@ -86,9 +140,9 @@ def write_trial_parquet(trial: Trial, path: str | os.PathLike, *, source_name: s
         "trial_id": trial.trial_id,
         "sampling_rate_hz": trial.sampling_rate_hz,
         "data_source": trial.data_source,
-        "source_path": trial.source_path,
+        "source_path": source_path,
         "source_name": source_name,
-        "metadata": trial.metadata,
+        "metadata": metadata,
     }
     meta = dict(table.schema.metadata or {})
     meta[METADATA_KEY] = json.dumps(info, default=_json_default, sort_keys=True).encode()
@@ -147,6 +201,41 @@ def interim_trial_path(root: Path, source: str, subject: str, activity: str, tri
     return root / safe(source) / safe(subject) / safe(activity) / f"{safe(trial)}.parquet"
 
 
+def interim_labels_path(trial_path: str | os.PathLike) -> Path:
+    """The labels file beside an interim trial: ``<trial>.parquet`` -> ``<trial>.labels.parquet``.
+
+    Examples
+    --------
+    >>> interim_labels_path("interim/src/S01/walk/1.parquet").as_posix()
+    'interim/src/S01/walk/1.labels.parquet'
+    """
+    p = Path(trial_path)
+    return p.with_name(p.name.removesuffix(".parquet") + INTERIM_LABELS_SUFFIX)
+
+
+def read_trial_labels(root: str | os.PathLike, row: Any) -> pd.DataFrame | None:
+    """The manual labels of one interim trial, or None when it has none.
+
+    Parameters
+    ----------
+    root
+        The interim root (the folder that holds ``<source>/index.csv``).
+    row
+        The trial's row of the interim index (a Series or a named tuple from
+        ``itertuples``); its ``labels_path`` is relative to ``root`` and empty
+        (or missing) when the trial has no labels.
+
+    Returns
+    -------
+    DataFrame or None
+        The table exactly as ingest copied it (:func:`analysis.io.labels.read_labels`).
+    """
+    rel = getattr(row, "labels_path", None)
+    if rel is None or (isinstance(rel, float) and np.isnan(rel)) or str(rel) == "":
+        return None
+    return read_labels(Path(root) / str(rel))
+
+
 class InterimDataset(Dataset):
     """All interim trials under ``root`` (the ingest stage's output).
 
@@ -160,6 +249,12 @@ class InterimDataset(Dataset):
     The index combines the sources' ``<root>/<source>/index.csv`` (written by
     the ingest stage; trials the stage skipped are left out), so creating it
     opens no trial file.
+
+    Attributes
+    ----------
+    labels_
+        The manual labels of a one-row dataset (``None`` when the trial has
+        none), read now, like :attr:`~analysis.io.dataset.Dataset.trial`.
     """
 
     def __init__(
@@ -184,11 +279,27 @@ class InterimDataset(Dataset):
     def _load_trial(self, row: pd.Series) -> Trial:
         return read_trial_parquet(Path(self.root) / row["interim_path"])
 
+    @property
+    def labels_(self) -> pd.DataFrame | None:
+        """The manual labels of the single trial of this dataset (see :func:`read_trial_labels`)."""
+        if len(self) != 1:
+            raise ValueError(f"labels_ is only defined for a single-row dataset; this one has {len(self)} rows")
+        return read_trial_labels(self.root, self.index.iloc[0])
+
+
+#: Interim layouts that are not joint-angle trials (their folders have an index of their own kind).
+NON_TRIAL_LAYOUTS: frozenset[str] = frozenset({"course"})
+
 
 def combine_indexes(root: Path) -> pd.DataFrame:
-    """All sources' ``index.csv`` under ``root`` in one table (empty when none)."""
-    parts = [
-        pd.read_csv(p, dtype={"subject": str, "activity": str, "trial": str, "source": str})
-        for p in sorted(Path(root).glob("*/index.csv"))
-    ]
+    """All kinematic sources' ``index.csv`` under ``root`` in one table (empty when none).
+
+    Folders of other interim kinds (the localisation course, :data:`NON_TRIAL_LAYOUTS`) are left out.
+    """
+    parts = []
+    for p in sorted(Path(root).glob("*/index.csv")):
+        part = pd.read_csv(p, dtype={"subject": str, "activity": str, "trial": str, "source": str})
+        if "layout" in part.columns and len(part) and part["layout"].isin(NON_TRIAL_LAYOUTS).all():
+            continue
+        parts.append(part)
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()

@@ -24,7 +24,11 @@ class SourceSpec(Section):
     layout
         How the source is organised: ``mvnx`` (Xsens MVN Analyze exports),
         ``lab`` (the lab's exported CSV tree), ``public_mocap`` (the BVH and
-        ASF/AMC collections in ``../shared/data/mocap``).
+        ASF/AMC collections shipped in ``data/external/public_mocap``), ``course``
+        (the localisation course of Chapter 3: ``trials.csv`` with ROS bags or logger
+        CSVs of the Tango estimate and the Vicon truth, and each trial's scene;
+        options ``source``, ``estimate_topic``, ``truth_topic``, ``max_gap_s`` of
+        :func:`analysis.io.course.ingest_course`).
     root
         Folder of the source; relative paths are relative to the project root.
     data_source
@@ -34,7 +38,7 @@ class SourceSpec(Section):
         Extra keyword arguments of the layout's Dataset class.
     """
 
-    layout: Literal["mvnx", "lab", "public_mocap"]
+    layout: Literal["mvnx", "lab", "public_mocap", "course"]
     root: str = Field(min_length=1)
     data_source: Literal["synthetic cohort", "real public mocap", "user data"] | None = None
     options: dict[str, Any] = Field(default_factory=dict)

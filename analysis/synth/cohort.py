@@ -47,11 +47,12 @@ from tqdm.auto import tqdm
 
 from ..atomic import atomic_open, atomic_path
 from ..io.lab import write_lab_trial
+from ..io.labels import LABELS_SUFFIX, labels_path_for, read_labels
 from ..io.mvnx import write_mvnx
 from .generator import GeneratedTrial, SubjectProfile, generate, sample_subject
 
 CHAMP_TESTS: tuple[str, ...] = ("champ_edgren", "champ_illinois", "champ_ttest")
-TRUTH_SUFFIX = ".truth.parquet"
+TRUTH_SUFFIX = LABELS_SUFFIX  # the naming convention is analysis.io.labels'
 ROUTE_SUFFIX = ".route.json"
 
 
@@ -223,17 +224,15 @@ def write_truth(truth: pd.DataFrame, path: Path) -> Path:
 
 
 def read_truth(path: str | os.PathLike) -> pd.DataFrame:
-    """Read a ground-truth sidecar (only chapters that use manual labels may call this)."""
-    return pd.read_parquet(path)
+    """Read a ground-truth sidecar (:func:`analysis.io.labels.read_labels`: the generator writes the manual labels
+    in the same form a real user's annotation file has, and the ingest stage carries them to ``data/interim``)."""
+    return read_labels(path)
 
 
 def truth_path_for(raw_path: str | os.PathLike) -> Path:
-    """The ground-truth sidecar of a raw trial file (MVNX) or trial folder (lab layout)."""
-    p = Path(raw_path)
-    if p.is_dir() or p.name == "jointDataRaw.csv":
-        folder = p if p.is_dir() else p.parent
-        return folder / "truth.parquet"
-    return p.with_name(p.stem + TRUTH_SUFFIX)
+    """The ground-truth sidecar of a raw trial file (MVNX) or trial folder (lab layout)
+    (:func:`analysis.io.labels.labels_path_for`)."""
+    return labels_path_for(raw_path)
 
 
 def _write_sidecars(gen: GeneratedTrial, stem_path: Path) -> None:

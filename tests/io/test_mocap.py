@@ -5,10 +5,10 @@ Two groups:
 * hand-made files written into ``tmp_path`` (always run): channel orders,
   rates, every malformed-input error, Latin-1/CRLF/upper-case AMC, unwrapped
   knee angles, prepended-pose detection, absent joints;
-* the real public mocap under ``SHARED_DATA_DIR / "mocap"`` (marked
-  ``realdata``; skipped with a visible reason when the folder is absent):
-  every trial loads with plausible joint ranges, the signs agree with the
-  skeleton geometry, raw files are untouched.
+* the real public mocap that ships with the project (``PUBLIC_MOCAP_DIR``:
+  ``data/external/public_mocap``; marked ``realdata``, always run, and a
+  missing folder fails): every trial loads with plausible joint ranges, the
+  signs agree with the skeleton geometry, raw files are untouched.
 
 Plausibility bounds for the real data (degrees, sagittal plane)
 ---------------------------------------------------------------
@@ -43,9 +43,7 @@ import pandas as pd
 import pytest
 from scipy.spatial.transform import Rotation
 
-from analysis.io.constants import JOINTS, PLANES
-from analysis.io.errors import DataFormatError
-from analysis.io.mocap import (
+from analysis.io import (
     COLLECTIONS,
     PublicMocapDataset,
     detect_prepended_pose,
@@ -61,12 +59,13 @@ from analysis.io.mocap import (
     segment_alignment,
     zxy_angles,
 )
+from analysis.io.constants import JOINTS, PLANES
+from analysis.io.errors import DataFormatError
 from analysis.io.skeletons import SKELETONS, SegmentAxes, detect_skeleton
-from analysis.paths import SHARED_DATA_DIR
+from analysis.paths import PUBLIC_MOCAP_DIR
 
-MOCAP = SHARED_DATA_DIR / "mocap"
-HAVE_DATA = MOCAP.is_dir()
-NO_DATA = f"shared public mocap not found at {MOCAP} (set STUDY_SHARED_DATA to the data folder)"
+MOCAP = PUBLIC_MOCAP_DIR
+NO_DATA = f"public mocap not found at {MOCAP}: it ships in data/external/public_mocap (or set STUDY_PUBLIC_MOCAP)"
 realdata = pytest.mark.realdata
 
 WALKS = ("walk", "slow_walk", "brisk_walk")
@@ -560,19 +559,19 @@ def test_asf_errors(tmp_path):
 # ---------------------------------------------------------------------------
 @functools.lru_cache(maxsize=1)
 def index() -> pd.DataFrame:
-    return PublicMocapDataset().index
+    return PublicMocapDataset(root=MOCAP).index
 
 
 def index_params():
-    if not HAVE_DATA:
-        return [pytest.param(None, marks=pytest.mark.skip(reason=NO_DATA), id="no-shared-data")]
+    if not MOCAP.is_dir():  # fail at collection, never skip: the data ships with the project
+        raise FileNotFoundError(NO_DATA)
     idx = index()
     return [pytest.param(i, id=f"{r.collection}/{r.activity}/{r.trial}") for i, r in idx.iterrows()]
 
 
 @functools.cache
 def trial(i: int):
-    return PublicMocapDataset()._load_trial(index().loc[i])
+    return PublicMocapDataset(root=MOCAP)._load_trial(index().loc[i])
 
 
 @functools.cache
@@ -587,8 +586,7 @@ def source(i: int):
 
 
 def needs_data():
-    if not HAVE_DATA:
-        pytest.skip(NO_DATA)
+    assert MOCAP.is_dir(), NO_DATA
 
 
 @realdata
@@ -626,6 +624,7 @@ def test_index_lists_every_trial():
     assert takes.loc["cmu-bvh-imusim", "same_take_as"] == "cmu-asfamc"
     assert (idx.same_take_as != "").sum() == 1
     # the public Dataset API: subset, then load
+    assert Path(PublicMocapDataset().root) == MOCAP  # the default root is the folder that ships with the project
     one = PublicMocapDataset().subset(collection="cmu-bvh-imusim")
     assert len(one) == 1
     t = one.trial
@@ -838,7 +837,7 @@ def test_raw_files_are_not_modified():
     files = [Path(p) for i in picks for p in (idx.loc[i, "path"], idx.loc[i, "asf_path"]) if isinstance(p, str)]
     before = {f: _fingerprint(f) for f in files}
     for i in picks:
-        PublicMocapDataset()._load_trial(idx.loc[i])
+        PublicMocapDataset(root=MOCAP)._load_trial(idx.loc[i])
     assert {f: _fingerprint(f) for f in files} == before
 
 

@@ -120,7 +120,7 @@ def test_ranges_of_motion_against_the_dissertations_recordings(corridor, stairs,
 
 
 @pytest.mark.realdata
-def test_generated_walking_and_running_cycles_match_real_mocap(shared_data_dir, tmp_path):
+def test_generated_walking_and_running_cycles_match_real_mocap(public_mocap_dir, tmp_path):
     """Issue criterion: mean-cycle correlation of sagittal knee and hip >= 0.9 against real CMU/Bandai walking and
     Bandai running (through analysis.io), and knee range of motion within 15 %."""
     from analysis import overview
@@ -130,7 +130,7 @@ def test_generated_walking_and_running_cycles_match_real_mocap(shared_data_dir, 
 
     ingest_source(
         "public_mocap",
-        {"layout": "public_mocap", "root": str(shared_data_dir / "mocap")},
+        {"layout": "public_mocap", "root": str(public_mocap_dir)},
         out_root=tmp_path,
         max_trials=None,
         on_error="raise",

@@ -490,10 +490,10 @@ def _best_lag_r(synth: np.ndarray, real: np.ndarray, max_lag: int = 5) -> tuple[
 
 @pytest.mark.realdata
 @pytest.mark.parametrize("activity", ["walk", "run"])
-def test_patterns_match_real_mocap_cycles(shared_data_dir, activity):
-    from analysis.io.mocap import PublicMocapDataset
+def test_patterns_match_real_mocap_cycles(public_mocap_dir, activity):
+    from analysis.io.public_mocap import PublicMocapDataset
 
-    ds = PublicMocapDataset(root=shared_data_dir / "mocap")
+    ds = PublicMocapDataset(root=public_mocap_dir)
     idx = ds.index
     rows = idx[(idx.activity == activity) & (idx.same_take_as == "")]
     if activity == "run":
