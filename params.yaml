@@ -101,9 +101,13 @@ ingest:
       layout: lab
       root: data/raw/synthetic/terrain/lab
       data_source: synthetic cohort
+    synthetic_course:
+      layout: course
+      root: data/raw/synthetic/course
+      data_source: synthetic cohort
     public_mocap:
       layout: public_mocap
-      root: ../shared/data/mocap
+      root: data/external/public_mocap
   max_trials_per_source: null
   on_error: raise
   gap_factor: 1.5
@@ -144,7 +148,7 @@ data:
 # Chapter 3: visual localisation for terrain awareness (notebooks/03_localization.ipynb).
 # Region classifiers on the course recordings (Tango-like estimate vs Vicon truth), per subject and map.
 localization:
-  course_dir: data/raw/synthetic/course   # the generate stage's course (relative to the output root)
+  course_dir: data/interim/synthetic_course   # the ingested course (ingest source synthetic_course)
   source: bag                             # bag (ROS1 bags) | csv (the logger's CSV files): same poses
   estimate_topic: /tango/pose
   truth_topic: /vicon/shank

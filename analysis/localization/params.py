@@ -56,7 +56,8 @@ class LocalizationParams(Section):
     Attributes
     ----------
     course_dir
-        The course recordings (``trials.csv`` and per-subject folders); relative to the output root.
+        The ingested course (``data/interim/<source>``, written by the ingest stage from a source of
+        layout ``course``); relative to the output root.
     source
         Read the ROS bags (``bag``) or the logger CSVs (``csv``).
     estimate_topic, truth_topic

@@ -1,48 +1,31 @@
-"""Chapter 3 end to end: read the course, label, run both classifiers, aggregate, test, anticipate.
+"""Chapter 3's aggregation and statistics: per-subject means, condition summaries, tests, anticipation.
 
-:func:`run_study` is what the notebook calls: it returns a :class:`StudyResult`
-with the per-trial table, the matched transitions, the per-subject means, the
-nested condition summaries (``summary[measure][classifier][map][speed]``), the
-statistics and the anticipation results. Results are averaged per subject
-first (the dissertation's protocol); condition means are means over subjects,
-SDs are over all trials of the condition (the dissertation's error bars).
+The chapter's entry point is :func:`analysis.localization.chapter.run`, which
+uses these. Results are averaged per subject first (the dissertation's
+protocol); condition means are means over subjects, SDs are over all trials of
+the condition (the dissertation's error bars).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from .. import stats
-from .cnn import TimeHistoryClassifier, region_targets
-from .data import MAPS, SPEEDS, load_course
-from .protocol import (
-    CLASSES,
-    PreparedTrial,
-    evaluate_labels,
-    instantaneous_predictions,
-    localisation_rmse_m,
-    make_folds,
-    prepare_trial,
-    run_cnn,
-    trial_table,
-)
+from .cnn import region_targets
+from .data import MAPS, SPEEDS
+from .protocol import PreparedTrial, evaluate_labels, localisation_rmse_m
 
 __all__ = [
     "CLASSIFIERS",
-    "DISSERTATION",
-    "StudyResult",
     "anticipation_summary",
     "anticipation_table",
     "condition_summary",
-    "dissertation_comparison",
     "localisation_rmse_m",
     "posthoc_table",
-    "run_study",
     "statistics",
     "statistics_table",
     "subject_means",
@@ -209,157 +192,8 @@ def anticipation_summary(table: pd.DataFrame, transitions: pd.DataFrame) -> dict
     return out
 
 
-@dataclass
-class StudyResult:
-    """Everything the chapter reports (see the module docstring)."""
-
-    trials: pd.DataFrame
-    transitions: pd.DataFrame
-    subject_means: pd.DataFrame
-    summary: dict[str, Any]
-    statistics: dict[str, Any]
-    anticipation: pd.DataFrame
-    anticipation_transitions: pd.DataFrame
-    anticipation_summary: dict[str, Any]
-    prepared: list[PreparedTrial] = field(repr=False)
-    predictions: dict[str, dict[str, np.ndarray]] = field(repr=False)
-    n_folds: int = 0
-
-
-def _classifier_factory(P, seed_offset: int):
-    cnn = P.cnn
-
-    def make(i: int) -> TimeHistoryClassifier:
-        return TimeHistoryClassifier(
-            CLASSES,
-            window=P.window,
-            channels=tuple(cnn.channels),
-            kernel_size=cnn.kernel_size,
-            hidden_size=cnn.hidden_size,
-            dropout=cnn.dropout,
-            epochs=cnn.epochs,
-            batch_size=cnn.batch_size,
-            learning_rate=cnn.learning_rate,
-            weight_decay=cnn.weight_decay,
-            seed=P.seed + seed_offset + i,
-            device=cnn.device,
-            n_threads=P.n_threads,
-        )
-
-    return make
-
-
-def run_study(P, course_dir) -> StudyResult:
-    """Run the chapter with the validated ``localization`` parameters ``P`` on the course folder ``course_dir``."""
-    recs = load_course(
-        course_dir,
-        source=P.source,
-        estimate_topic=P.estimate_topic,
-        truth_topic=P.truth_topic,
-        max_gap_s=P.max_gap_s,
-        subjects=P.subjects,
-        progress=P.progress,
-    )
-    unknown_maps = sorted({r.map for r in recs} - set(MAPS.values()))
-    if unknown_maps:
-        raise ValueError(f"maps {unknown_maps} are not among {tuple(MAPS.values())}")
-    prepared = [
-        prepare_trial(
-            r, window=P.window, truth_use_z=P.truth_use_z, device_height_m=P.device_height_m, z_tol_m=P.z_tol_m
-        )
-        for r in recs
-    ]
-    folds = make_folds(prepared, scheme=P.split, n_folds=P.n_folds, seed=P.seed)
-    alias = dict(P.transition_alias)
-    preds = {
-        "instantaneous": instantaneous_predictions(prepared),
-        "cnn": run_cnn(
-            prepared,
-            folds,
-            _classifier_factory(P, 0),
-            train_stride=P.train_stride,
-            progress=P.progress,
-            desc="CNN folds",
-        ),
-    }
-    trials, transitions = trial_table(prepared, preds, max_lag_s=P.match_max_lag_s, alias=alias)
-    ant_rows, ant_trans = [], []
-    for k, h in enumerate(P.anticipation_horizons_s):
-        ap = run_cnn(
-            prepared,
-            folds,
-            _classifier_factory(P, 1000 * (k + 1)),
-            horizon_s=h,
-            train_stride=P.train_stride,
-            progress=P.progress,
-            desc=f"anticipatory CNN folds ({h:g} s)",
-        )
-        preds[f"anticipatory_{h:g}s"] = ap
-        t, tr = anticipation_table(prepared, ap, h, max_lag_s=P.match_max_lag_s, alias=alias)
-        ant_rows.append(t)
-        ant_trans.append(tr)
-    ant = pd.concat(ant_rows, ignore_index=True) if ant_rows else pd.DataFrame()
-    ant_tr = pd.concat(ant_trans, ignore_index=True) if ant_trans else pd.DataFrame()
-    return StudyResult(
-        trials,
-        transitions,
-        subject_means(trials),
-        condition_summary(trials),
-        statistics(trials, min_subjects=P.min_subjects_for_tests),
-        ant,
-        ant_tr,
-        anticipation_summary(ant, ant_tr) if len(ant) else {},
-        prepared,
-        preds,
-        len(folds),
-    )
-
-
 SPEED_ORDER = SPEEDS
 MAP_ORDER = tuple(MAPS.values())
-
-
-#: Values the dissertation reports for Chapter 3 (section 3.5 and the caption of Fig 3.4).
-DISSERTATION = {
-    "cnn_rca_percent": 96.0,  # "near perfect (96%) region classification accuracy"
-    "cnn_max_delay_s": 0.110,  # "all the transitions detected ... within 110 milliseconds" (fast speed)
-    "rmse_map8_fast_m": 0.11,  # Fig 3.4: "the average for this speed and mapping condition was 0.11m"
-}
-
-
-def dissertation_comparison(summary: Mapping[str, Any]) -> pd.DataFrame:
-    """The reported values next to this run's: CNN RCA (best map, mean over speeds, and its range over the
-    conditions), the CNN's largest temporal error at the fast speed, and the MAP8/fast localisation error."""
-    rca = summary["rca_percent"]["cnn"]
-    by_map = {m: np.nanmean([v for v in d.values() if v is not None]) for m, d in rca.items()}
-    all_rca = [v for d in rca.values() for v in d.values() if v is not None]
-    fast_max = [d.get("fast") for d in summary["max_temporal_error_s"]["cnn"].values() if d.get("fast") is not None]
-    rmse = summary["localization_rmse_m"].get("MAP8", {}).get("fast")
-    best = max(by_map, key=by_map.get) if by_map else None
-    nan = float("nan")
-    rows = [
-        {
-            "quantity": f"CNN region classification accuracy (%), best map ({best}), mean of speeds",
-            "dissertation": DISSERTATION["cnn_rca_percent"],
-            "this study": by_map.get(best, nan) if best else nan,
-        },
-        {
-            "quantity": "CNN region classification accuracy (%), lowest condition",
-            "dissertation": nan,
-            "this study": min(all_rca) if all_rca else nan,
-        },
-        {
-            "quantity": "CNN largest temporal error of a detected transition, fast speed (ms)",
-            "dissertation": 1000 * DISSERTATION["cnn_max_delay_s"],
-            "this study": 1000 * max(fast_max) if fast_max else nan,
-        },
-        {
-            "quantity": "localisation error, MAP8, fast (m)",
-            "dissertation": DISSERTATION["rmse_map8_fast_m"],
-            "this study": nan if rmse is None else rmse,
-        },
-    ]
-    return pd.DataFrame(rows)
 
 
 def statistics_table(stat: Mapping[str, Any]) -> pd.DataFrame:

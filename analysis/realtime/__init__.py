@@ -4,16 +4,33 @@
 module                                          what
 ==============================================  ============================================================
 :mod:`analysis.realtime.mxtp`                   Xsens MVN ``MXTP20`` joint-angle datagrams: encode, parse, validate
-:mod:`analysis.realtime.sources`                live input (UDP), replay (any :mod:`analysis.io` format), replay sender
+:mod:`analysis.realtime.sources`                ``FrameSource`` base; live input (UDP), replay (any :mod:`analysis.io` format), replay sender
 :mod:`analysis.realtime.predictor`              ring buffer + training scalers + LSTM, one frame at a time
 :mod:`analysis.realtime.safety`                 range-of-motion clamp, rate limit, watchdog (hold, fault, recover)
 :mod:`analysis.realtime.actuator`               simulated OSL knee / ankle behind ``opensourceleg``'s ``ActuatorBase``
 :mod:`analysis.realtime.controller`             the control loop, frame log (parquet), clean shutdown
 :mod:`analysis.realtime.evaluation`             RMSE, cross-correlation lag, latency summary, noise augmentation, fault injection
-:mod:`analysis.realtime.experiments`            the notebook's experiments (``notebooks/07_realtime.ipynb``)
+:mod:`analysis.realtime.experiments`            the chapter's experiments
+:mod:`analysis.realtime.chapter`                the entry point ``run(params) -> RealtimeResult`` (``notebooks/07_realtime.ipynb``)
 :mod:`analysis.realtime.config`                 params section -> controller configuration
 ==============================================  ============================================================
 
 Command line: ``python -m analysis.realtime run ...`` and ``python -m analysis.realtime send ...``
 (see :mod:`analysis.realtime.__main__` and ``docs/realtime.md``).
 """
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .chapter import RealtimeResult, run
+
+__all__ = ["RealtimeResult", "run"]
+
+
+def __getattr__(name: str) -> Any:
+    # the entry point imports torch and Chapter 4's model: loaded on first use, not with the package
+    if name in ("run", "RealtimeResult"):
+        from . import chapter
+
+        return getattr(chapter, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -27,7 +27,7 @@ import pandas as pd
 from ..coordination.model import ModelArtifact
 from .controller import Controller, ControllerConfig, run
 from .mxtp import MXTP20_ID
-from .sources import ReplaySource, SimClock
+from .sources import FrameSource, ReplaySource, SimClock
 
 
 def rmse_deg(a: np.ndarray, b: np.ndarray) -> float:
@@ -80,7 +80,7 @@ def simulate_replay(
     return run(ctl, src, clock=clock, progress=progress)
 
 
-class _MaskedReplay:
+class _MaskedReplay(FrameSource):
     """A replay source that withholds the frames where ``mask`` is False."""
 
     def __init__(self, inner: ReplaySource, mask: np.ndarray) -> None:
@@ -89,6 +89,12 @@ class _MaskedReplay:
 
     def __getattr__(self, name):
         return getattr(self.inner, name)
+
+    def open(self) -> None:
+        self.inner.open()
+
+    def close(self) -> None:
+        self.inner.close()
 
     def poll(self):
         frames = self.inner.poll()

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -26,6 +26,9 @@ from .config import controller_config
 from .controller import Controller, run
 from .evaluation import corrupting, realtime_like_noise, score_replay, simulate_replay
 from .sources import ReplaySender, UdpSource, frames_from_kinematics
+
+if TYPE_CHECKING:
+    from .params import RealtimeParams
 
 KNEE: tuple[str, str] = ("jRightKnee", "Sagittal")
 
@@ -49,7 +52,7 @@ def _trial(source: str, subject: str, activity: str):
     return next(iter(sub.trials()))
 
 
-def load_live_input(p: Any) -> LiveInput:
+def load_live_input(p: RealtimeParams) -> LiveInput:
     """The test subject's trial in both variants, cut to ``replay_s``."""
     rt, hd = _trial(p.realtime_source, p.subject, p.activity), _trial(p.hd_source, p.subject, p.activity)
     n = min(len(rt.kinematics), len(hd.kinematics))
@@ -61,7 +64,7 @@ def load_live_input(p: Any) -> LiveInput:
     return LiveInput(f_rt, f_hd, actual, float(rt.sampling_rate_hz), str(rt.data_source))
 
 
-def training_trials(p: Any) -> tuple[list[pd.DataFrame], list[pd.DataFrame], pd.DataFrame]:
+def training_trials(p: RealtimeParams) -> tuple[list[pd.DataFrame], list[pd.DataFrame], pd.DataFrame]:
     """HD training and validation trials (whole trials; the test subject excluded) and their index."""
     t = p.training
     ds = InterimDataset(paths.INTERIM_DIR, sources=[p.hd_source])
@@ -87,7 +90,7 @@ def training_trials(p: Any) -> tuple[list[pd.DataFrame], list[pd.DataFrame], pd.
     return frames[:-n_val], frames[-n_val:], idx
 
 
-def train_models(p: Any, *, progress: bool = False) -> dict[str, ModelArtifact]:
+def train_models(p: RealtimeParams, *, progress: bool = False) -> dict[str, ModelArtifact]:
     """``clean`` (HD inputs) and ``noise_trained`` (HD inputs + real-time-like noise), same everything else."""
     from ..coordination.training import fit_coordination_model
 
@@ -137,7 +140,7 @@ def replay_experiment(
     artifact: ModelArtifact,
     frames: np.ndarray,
     actual_knee_deg: np.ndarray,
-    p: Any,
+    p: RealtimeParams,
     *,
     rate_hz: float,
     **plant_overrides: float,
@@ -149,7 +152,7 @@ def replay_experiment(
 
 
 def gain_sweep(
-    artifact: ModelArtifact, frames: np.ndarray, actual_knee_deg: np.ndarray, p: Any, *, rate_hz: float
+    artifact: ModelArtifact, frames: np.ndarray, actual_knee_deg: np.ndarray, p: RealtimeParams, *, rate_hz: float
 ) -> pd.DataFrame:
     """Actuated error and lag over ``gain_sweep_kp`` (critically damped at each stiffness)."""
     rows = []
@@ -172,7 +175,13 @@ def gain_sweep(
 
 
 def _udp_run(
-    artifact: ModelArtifact, frames: np.ndarray, p: Any, *, rate_hz: float, corrupt=None, drop: np.ndarray | None = None
+    artifact: ModelArtifact,
+    frames: np.ndarray,
+    p: RealtimeParams,
+    *,
+    rate_hz: float,
+    corrupt=None,
+    drop: np.ndarray | None = None,
 ) -> tuple[Controller, ReplaySender, UdpSource]:
     cfg = controller_config(p)
     ctl = Controller.from_artifact(artifact, config=cfg)
@@ -197,7 +206,9 @@ def _udp_run(
     return ctl, sender, src
 
 
-def udp_latency_run(artifact: ModelArtifact, frames: np.ndarray, p: Any, *, rate_hz: float) -> dict[str, Any]:
+def udp_latency_run(
+    artifact: ModelArtifact, frames: np.ndarray, p: RealtimeParams, *, rate_hz: float
+) -> dict[str, Any]:
     """A real-time-paced loopback run of ``udp_s``: per-frame compute, input age and end-to-end delay (ms)."""
     n = min(len(frames), int(p.udp_s * rate_hz))
     t0 = time.perf_counter()
@@ -213,7 +224,7 @@ def udp_latency_run(artifact: ModelArtifact, frames: np.ndarray, p: Any, *, rate
     }
 
 
-def fault_injection_frames(frames: np.ndarray, p: Any, *, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+def fault_injection_frames(frames: np.ndarray, p: RealtimeParams, *, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
     """Frames with the NaN burst and the implausible spike, and the dropout mask (True = not sent)."""
     f = p.faults
     out = frames.copy()
@@ -228,7 +239,9 @@ def fault_injection_frames(frames: np.ndarray, p: Any, *, rate_hz: float) -> tup
     return out, drop
 
 
-def fault_injection_run(artifact: ModelArtifact, frames: np.ndarray, p: Any, *, rate_hz: float) -> dict[str, Any]:
+def fault_injection_run(
+    artifact: ModelArtifact, frames: np.ndarray, p: RealtimeParams, *, rate_hz: float
+) -> dict[str, Any]:
     """Loopback run with NaN, implausible, missing, duplicated, out-of-order and malformed datagrams."""
     n = min(len(frames), int(p.udp_s * rate_hz))
     bad, drop = fault_injection_frames(frames[:n], p, rate_hz=rate_hz)

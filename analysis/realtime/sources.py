@@ -1,7 +1,9 @@
 """Live-input sources with one interface, and the replay sender.
 
-A source has ``open()``, ``poll() -> list[Frame]`` (every frame that arrived since the last poll,
-in arrival order, never blocking), ``close()`` and a ``stats()`` dict of counters.
+Every source subclasses :class:`FrameSource`: ``open()``, ``poll() -> list[Frame]`` (every frame
+that arrived since the last poll, in arrival order, never blocking), ``close()`` and a ``stats()``
+dict of counters; a source is also a context manager (``with src: ...`` opens and closes it), like
+``opensourceleg``'s sensor base classes.
 
 * :class:`UdpSource` listens for Xsens MVN ``MXTP20`` joint-angle datagrams. Malformed
   (truncated, wrong id, wrong item count, ...), duplicated and out-of-order datagrams are counted,
@@ -29,6 +31,7 @@ Examples
 
 from __future__ import annotations
 
+import abc
 import os
 import socket
 import threading
@@ -36,6 +39,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from types import TracebackType
 
 import numpy as np
 
@@ -69,6 +73,49 @@ class Frame:
     source_time_s: float
     arrival_s: float
     angles_deg: np.ndarray
+
+
+class FrameSource(abc.ABC):
+    """The interface of the controller's live input (the loop in :func:`analysis.realtime.controller.run`).
+
+    A subclass implements :meth:`open`, :meth:`poll`, :meth:`close` and :meth:`stats`. Optional
+    attributes the loop reads when present: ``finished`` (a finite source has delivered everything)
+    and ``duration_s`` (its length, for the progress bar).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> clock = SimClock()
+    >>> with ReplaySource(np.zeros((3, 22, 3)), rate_hz=60.0, clock=clock) as src:
+    ...     clock.now_s = 1.0
+    ...     [f.sample for f in src.poll()]
+    [0, 1, 2]
+    """
+
+    @abc.abstractmethod
+    def open(self) -> None:
+        """Start receiving (bind a socket, start a clock, ...)."""
+
+    @abc.abstractmethod
+    def poll(self) -> list[Frame]:
+        """Every frame that arrived since the last poll, in arrival order; never blocks."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Stop receiving and release what :meth:`open` acquired; safe to call twice."""
+
+    @abc.abstractmethod
+    def stats(self) -> dict[str, int]:
+        """Counters: ``received``, ``malformed``, ``duplicate``, ``out_of_order``, ``missed`` (and a source's own)."""
+
+    def __enter__(self) -> FrameSource:
+        self.open()
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
 
 
 class SimClock:
@@ -118,7 +165,7 @@ def load_frames(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, float,
     return frames, t, float(trial.sampling_rate_hz), str(trial.data_source)
 
 
-class ReplaySource:
+class ReplaySource(FrameSource):
     """Replay frames on a clock: frame ``i`` becomes available at ``t0 + i / rate_hz`` (``t0`` = open time).
 
     Parameters
@@ -180,7 +227,7 @@ class ReplaySource:
         return {"received": self._next, "malformed": 0, "duplicate": 0, "out_of_order": 0, "missed": 0}
 
 
-class UdpSource:
+class UdpSource(FrameSource):
     """Receive ``MXTP20`` datagrams on ``host:port`` (port 0: the OS picks a free one, see :attr:`address`).
 
     Parameters

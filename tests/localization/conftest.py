@@ -1,4 +1,4 @@
-"""Fixtures of the Chapter 3 tests: a tiny course folder written with the project's own writers."""
+"""Fixtures of the Chapter 3 tests: a tiny course folder written with the project's own writers, and its ingest."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis.io.course import ingest_course
 from analysis.io.poses import write_pose_bag, write_pose_csv
 from analysis.synth.course import course_scene
 
@@ -73,3 +74,22 @@ def tiny_course(tmp_path):
         for sp in ("fast", "comfortable")
     ]
     return write_course(tmp_path, design)
+
+
+def ingest(course: Path, out_dir: Path | None = None, **reading) -> Path:
+    """Ingest a raw course folder (beside it, ``<course>_interim`` by default) and return the interim folder."""
+    out_dir = out_dir if out_dir is not None else course.parent / f"{course.name}_interim"
+    ingest_course("test_course", course, out_dir, progress=False, **reading)
+    return out_dir
+
+
+@pytest.fixture
+def course_ingest():
+    """The ingest of course folders (a fixture, so tests can ingest what they wrote)."""
+    return ingest
+
+
+@pytest.fixture
+def tiny_interim(tiny_course):
+    """:func:`tiny_course` ingested from its bags."""
+    return ingest(tiny_course)

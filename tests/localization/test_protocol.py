@@ -1,4 +1,4 @@
-"""The protocol: folds within subject and map, no test-trial window in training, reading the course."""
+"""The protocol: folds within subject and map, no test-trial window in training, reading the ingested course."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis.io.course import read_course_index
 from analysis.io.errors import DataFormatError
 from analysis.localization.data import load_course, read_design
 from analysis.localization.protocol import (
@@ -42,7 +43,7 @@ def test_group_kfold_partitions_the_trials():
 
 
 @pytest.fixture
-def prepared(course_writer, tmp_path):
+def prepared(course_writer, course_ingest, tmp_path):
     design = [
         {"subject_id": s, "speed": sp, "map_laps": m, "trial": k, "duration_s": 2.0}
         for s in ("S01", "S02")
@@ -51,7 +52,7 @@ def prepared(course_writer, tmp_path):
         for k in (1, 2)
     ]
     course = course_writer(tmp_path, design)
-    return [prepare_trial(r, window=5) for r in load_course(course)]
+    return [prepare_trial(r, window=5) for r in load_course(course_ingest(course))]
 
 
 def test_folds_stay_within_subject_and_map(prepared):
@@ -94,19 +95,19 @@ def test_no_test_trial_window_is_in_its_training_set(prepared):
         assert len(train) == sum(len(by_key[k].windows[::2]) for k in f.train)
 
 
-def test_bag_and_csv_give_the_same_recordings(tiny_course):
-    a = load_course(tiny_course, source="bag")
-    b = load_course(tiny_course, source="csv")
+def test_bag_and_csv_give_the_same_recordings(tiny_course, course_ingest, tmp_path):
+    a = load_course(course_ingest(tiny_course, tmp_path / "bag", source="bag"))
+    b = load_course(course_ingest(tiny_course, tmp_path / "csv", source="csv"))
     assert [r.key for r in a] == [r.key for r in b] and len(a) == 4
     for ra, rb in zip(a, b, strict=True):
         pd.testing.assert_frame_equal(ra.estimate, rb.estimate, check_exact=False)
         pd.testing.assert_frame_equal(ra.truth, rb.truth, check_exact=False)
     assert [r.map for r in a] == ["MAP8"] * 4
-    assert load_course(tiny_course, subjects=["S02"])[0].subject == "S02"
+    assert load_course(tmp_path / "bag", subjects=["S02"])[0].subject == "S02"
 
 
-def test_measures_of_a_walk_onto_the_stairs(tiny_course):
-    p = prepare_trial(load_course(tiny_course)[0], window=20)
+def test_measures_of_a_walk_onto_the_stairs(tiny_interim):
+    p = prepare_trial(load_course(tiny_interim)[0], window=20)
     # truth walks W -> SA (x = 1.0) -> P (x = 2.12); the estimate lags 0.1 m behind
     assert p.truth_labels[0] == "W" and p.truth_labels[-1] == "P"
     res, m = evaluate_labels(p, p.instantaneous_labels, max_lag_s=1.0, alias={"P": "W"})
@@ -121,7 +122,7 @@ def test_measures_of_a_walk_onto_the_stairs(tiny_course):
     assert table["rmse_m"].iloc[0] == pytest.approx(0.1, abs=1e-6) and len(trans) == 2
 
 
-def test_bad_course_folders_are_reported(tiny_course):
+def test_bad_course_folders_are_reported(tiny_course, course_ingest):
     design = pd.read_csv(tiny_course / "trials.csv")
     design.drop(columns=["files"]).to_csv(tiny_course / "trials.csv", index=False)
     with pytest.raises(DataFormatError, match="files"):
@@ -132,6 +133,22 @@ def test_bad_course_folders_are_reported(tiny_course):
     design.to_csv(tiny_course / "trials.csv", index=False)
     (tiny_course / "S01" / "S01_fast_8laps_01.bag").unlink()
     with pytest.raises(FileNotFoundError, match="S01_fast_8laps_01.bag"):
-        load_course(tiny_course)
+        course_ingest(tiny_course)
     with pytest.raises(FileNotFoundError, match="trials.csv"):
         read_design(tiny_course / "nowhere")
+
+
+def test_bad_interim_folders_are_reported(tiny_interim):
+    with pytest.raises(FileNotFoundError, match="index.csv"):
+        load_course(tiny_interim / "nowhere")
+    index = pd.read_csv(tiny_interim / "index.csv")
+    index.drop(columns=["truth_full_file"]).to_csv(tiny_interim / "index.csv", index=False)
+    with pytest.raises(DataFormatError, match="truth_full_file"):
+        read_course_index(tiny_interim)
+    index.assign(speed=["fast", "fast", "slow", "fast"]).to_csv(tiny_interim / "index.csv", index=False)
+    with pytest.raises(DataFormatError, match="line 4, column 'speed'"):
+        load_course(tiny_interim)
+    index.to_csv(tiny_interim / "index.csv", index=False)
+    (tiny_interim / index["truth_file"].iloc[0]).unlink()
+    with pytest.raises(FileNotFoundError, match="truth.parquet"):
+        load_course(tiny_interim)

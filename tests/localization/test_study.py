@@ -1,4 +1,4 @@
-"""Aggregation per subject, the metrics' nesting, the statistics and the comparison table."""
+"""Aggregation per subject, the metrics' nesting and the statistics."""
 
 from __future__ import annotations
 
@@ -76,10 +76,3 @@ def test_statistics_are_skipped_with_too_few_subjects():
     st = study.statistics(trials_table(1))
     assert st["n_subjects"] == 1 and "at least 3" in st["skipped"]
     assert study.statistics_table(st).empty
-
-
-def test_dissertation_comparison_uses_the_summary():
-    s = study.condition_summary(trials_table(3))
-    c = study.dissertation_comparison(s).set_index("quantity")["this study"]
-    assert c.iloc[3] == pytest.approx(s["localization_rmse_m"]["MAP8"]["fast"])
-    assert c.iloc[2] == pytest.approx(1000 * max(d["fast"] for d in s["max_temporal_error_s"]["cnn"].values()))
