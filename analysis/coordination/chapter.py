@@ -1,28 +1,59 @@
-"""The Chapter 4 notebook's steps: experiments 1-4 and the baselines as tables, the metrics mapping, the comparison.
+"""Chapter 4 as one unit: :func:`run` runs experiments 1-7 and the default model, :class:`CoordinationResult` reports.
 
+``run(params, profile=...)`` loads the HD coordination cohort, fits and saves the default model that Chapter 7
+loads (``data/processed/models/coordination_default.pt``), then runs the experiments in the notebook's order:
+1 by activity (and, if asked, with a separate validation subject), 2 sensor configuration, 3 amount of data,
+4 the ipsilateral knee, 5 a transition, the baselines, 6 the Ray Tune search and 7 the real public mocap.
 Each ``experiment_*`` function takes the loaded :class:`~analysis.coordination.experiments.Cohort` and the
 validated ``coordination`` parameters and returns a results table (one row per repeat, activity and joint;
 :data:`~analysis.coordination.experiments.RESULT_COLUMNS` plus the experiment's factor column).
-:func:`chapter_metrics` turns the tables into ``results/ch4/metrics.json``'s mapping.
+:meth:`CoordinationResult.metrics` is ``results/ch4/metrics.json`` (built by :func:`chapter_metrics`),
+:meth:`CoordinationResult.figures` the chapter's figures (:mod:`analysis.coordination.plots`). The comparison
+with the dissertation is :func:`analysis.reference.comparison_table` (``"ch4"``): no dissertation value is here.
 
 Examples
 --------
 >>> training_kwargs({"window": 10, "epochs": 3, "device": None}, progress=False)
 {'window': 10, 'epochs': 3, 'device': None, 'progress': False}
+>>> transition_metrics(None) is None
+True
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import time
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import pandas as pd
 
-from .experiments import MEASURES, RESULT_COLUMNS, Cohort, find_transition, run_repeats
-from .model import INPUT_SETS
+from .. import chapters, paths
+from . import plots, realmocap, search
+from .experiments import MEASURES, RESULT_COLUMNS, Cohort, find_transition, fit_default_model, load_cohort, run_repeats
+from .model import INPUT_SETS, ModelArtifact
 from .summary import activity_tests, compare, level_tests, mean_by, summarise
+
+if TYPE_CHECKING:
+    from .params import CoordinationParams
+
+__all__ = [
+    "ANKLE_ONLY",
+    "CoordinationResult",
+    "chapter_metrics",
+    "experiment_ablation",
+    "experiment_activity",
+    "experiment_baselines",
+    "experiment_data",
+    "experiment_sensors",
+    "joint_mean",
+    "run",
+    "training_kwargs",
+    "transition_example",
+    "transition_metrics",
+]
 
 #: The ankle alone (experiment 4).
 ANKLE_ONLY = (("jRightAnkle", "Sagittal"),)
@@ -33,37 +64,45 @@ def training_kwargs(training: Mapping[str, Any], *, progress: bool = False, **ov
     return {**dict(training), **overrides, "progress": progress}
 
 
-def _common(P: Any) -> dict[str, Any]:
+def _common(P: CoordinationParams, progress: bool | None = None) -> dict[str, Any]:
+    """The keyword arguments of ``run_repeats`` every experiment shares (``progress`` None: ``P.progress``)."""
     return {
         "repeats": P.repeats,
         "seed": P.seed,
         "val_fraction": P.val_fraction,
         "eval_input_scaling": P.eval_input_scaling,
-        "progress": P.progress,
+        "progress": P.progress if progress is None else progress,
     }
 
 
-def experiment_activity(cohort: Cohort, P: Any, *, validation: str = "trial", keep_predictions: bool = False):
-    """Experiment 1: one full-body model on all activities, evaluated per activity."""
+def experiment_activity(
+    cohort: Cohort,
+    P: CoordinationParams,
+    *,
+    validation: str = "trial",
+    keep_predictions: bool = False,
+    progress: bool | None = None,
+) -> tuple[pd.DataFrame, dict[int, dict[str, Any]]]:
+    """Experiment 1: one full-body model on all activities, evaluated per activity (table, kept predictions)."""
     return run_repeats(
         cohort,
         training=training_kwargs(P.training.model_dump()),
         input_channels="full_body",
         validation=validation,
         keep_predictions=keep_predictions,
-        **_common(P),
+        **_common(P, progress),
     )
 
 
-def experiment_sensors(cohort: Cohort, P: Any) -> pd.DataFrame:
+def experiment_sensors(cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None) -> pd.DataFrame:
     """Experiment 2: the lower-limb input set (compare with experiment 1's full body)."""
     res, _ = run_repeats(
-        cohort, training=training_kwargs(P.training.model_dump()), input_channels="lower_limb", **_common(P)
+        cohort, training=training_kwargs(P.training.model_dump()), input_channels="lower_limb", **_common(P, progress)
     )
     return res
 
 
-def experiment_ablation(cohort: Cohort, P: Any) -> pd.DataFrame:
+def experiment_ablation(cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None) -> pd.DataFrame:
     """Experiment 4: the ankle predicted *with* the measured right knee among the inputs (ankle-only target).
 
     Experiment 1's ankle (inputs: everything but both targets) is the model without the knee.
@@ -73,12 +112,14 @@ def experiment_ablation(cohort: Cohort, P: Any) -> pd.DataFrame:
         training=training_kwargs(P.training.model_dump()),
         input_channels=INPUT_SETS["full_body_with_knee"],
         target_channels=ANKLE_ONLY,
-        **_common(P),
+        **_common(P, progress),
     )
     return res
 
 
-def experiment_data(cohort: Cohort, P: Any) -> tuple[pd.DataFrame, pd.DataFrame]:
+def experiment_data(
+    cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Experiment 3 on stairs: number of training subjects, and percent of each subject's data.
 
     Returns (by subjects: column ``n_subjects``; by percent: column ``percent``). A level equal to all the
@@ -92,7 +133,7 @@ def experiment_data(cohort: Cohort, P: Any) -> tuple[pd.DataFrame, pd.DataFrame]
         return empty.assign(n_subjects=pd.Series(dtype=int)), empty.assign(percent=pd.Series(dtype=float))
     cache: dict[tuple[int, float], pd.DataFrame] = {}
 
-    def run(n: int, pct: float) -> pd.DataFrame:
+    def trained(n: int, pct: float) -> pd.DataFrame:
         key = (min(n, n_available), pct)
         if key not in cache:
             res, _ = run_repeats(
@@ -101,7 +142,7 @@ def experiment_data(cohort: Cohort, P: Any) -> tuple[pd.DataFrame, pd.DataFrame]
                 groups=("stairs",),
                 n_subjects=None if key[0] >= n_available else key[0],
                 percent=pct,
-                **_common(P),
+                **_common(P, progress),
             )
             cache[key] = res
         return cache[key]
@@ -112,12 +153,14 @@ def experiment_data(cohort: Cohort, P: Any) -> tuple[pd.DataFrame, pd.DataFrame]
             f"data_subjects {too_many}: the cohort has {n_available} stairs subjects to train on "
             f"(one is held out); use a bigger cohort (profile full) or fewer subjects"
         )
-    by_n = pd.concat([run(n, 100.0).assign(n_subjects=n) for n in P.data_subjects], ignore_index=True)
-    by_p = pd.concat([run(n_available, float(p)).assign(percent=float(p)) for p in P.data_percent], ignore_index=True)
+    by_n = pd.concat([trained(n, 100.0).assign(n_subjects=n) for n in P.data_subjects], ignore_index=True)
+    by_p = pd.concat(
+        [trained(n_available, float(p)).assign(percent=float(p)) for p in P.data_percent], ignore_index=True
+    )
     return by_n, by_p
 
 
-def experiment_baselines(cohort: Cohort, P: Any) -> pd.DataFrame:
+def experiment_baselines(cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None) -> pd.DataFrame:
     """The baselines on experiment 1's splits and windows (column ``model``)."""
     tables = []
     for kind in P.baselines:
@@ -127,7 +170,7 @@ def experiment_baselines(cohort: Cohort, P: Any) -> pd.DataFrame:
             input_channels="full_body",
             model=kind,
             mlp_hidden=tuple(P.mlp_hidden),
-            **_common(P),
+            **_common(P, progress),
         )
         tables.append(res.assign(model=kind))
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
@@ -140,27 +183,34 @@ def joint_mean(results: pd.DataFrame, measure: str = "rmse_deg") -> pd.DataFrame
 
 
 def transition_example(
-    cohort: Cohort, kept: Mapping[int, Any], *, before: str, after: str, window_s: float, raw_root: Path
+    cohort: Cohort,
+    kept: Mapping[int, Any],
+    *,
+    before: str,
+    after: str,
+    window_s: float,
+    interim_root: str | Path | None = None,
 ) -> dict[str, Any] | None:
     """Experiment 5: measured and predicted angles around the first ``before`` -> ``after`` change of a test part.
 
-    The labels come from the synthetic cohort's ground truth (used only to find and mark the transition).
-    Returns None when no test part has such a transition (or no ground truth exists).
+    The labels are the trials' manual labels (for the synthetic cohort its ground truth), as the ingest stage wrote
+    them beside each interim trial (:func:`analysis.io.interim.read_trial_labels`; ``interim_root`` is the folder of
+    the cohort's interim index, default :data:`analysis.paths.INTERIM_DIR`); used only to find and mark the
+    transition.
+    Returns None when no test part has such a transition (or no manual labels exist).
     """
-    from ..synth.cohort import read_truth, truth_path_for
+    from ..io.interim import read_trial_labels
 
+    root = paths.INTERIM_DIR if interim_root is None else interim_root
     rep = kept[min(kept)]
     for k, part in enumerate(rep["split"].test):
         if k not in rep["predictions"]:
             continue
         row = cohort.index.iloc[part.row]
-        raw = row.get("raw_path")
-        if not isinstance(raw, str):
+        truth = read_trial_labels(root, row)
+        if truth is None:
             continue
-        tp = truth_path_for(raw_root / raw)
-        if not tp.is_file():
-            continue
-        labels = read_truth(tp)["mode"]
+        labels = truth["mode"]
         pred = rep["predictions"][k]
         t0 = find_transition(labels, before, after, start_s=float(pred.index[0]) + window_s)
         if t0 is None or t0 + window_s > float(pred.index[-1]):
@@ -179,13 +229,13 @@ def transition_example(
     return None
 
 
-def _tost_on_mean(a: pd.DataFrame, b: pd.DataFrame, P: Any) -> dict[str, Any]:
+def _tost_on_mean(a: pd.DataFrame, b: pd.DataFrame, P: CoordinationParams) -> dict[str, Any]:
     out = compare(joint_mean(a), joint_mean(b), tost_bounds=(P.tost_low_deg, P.tost_high_deg), alpha=P.alpha)
     return {act: v["mean"] for act, v in out.items()}
 
 
 def chapter_metrics(
-    P: Any,
+    P: CoordinationParams,
     *,
     exp1: pd.DataFrame,
     exp1_subject: pd.DataFrame | None,
@@ -304,18 +354,376 @@ def _plain(obj: Any) -> Any:
     return obj
 
 
-def comparison_table(metrics: Mapping[str, Any], reference: Sequence[Any]) -> pd.DataFrame:
-    """Table 4.2/4.3 values next to this run's, from ``analysis/reference`` (ids ``ch4.*`` with a metric path)."""
-    rows = []
-    for v in reference:
-        if v.chapter != 4 or v.metric is None or v.metric.chapter != "ch4" or not isinstance(v.value, (int, float)):
-            continue
-        path = v.metric.path[0]
-        if "*" in path or "{" in path:
-            continue
-        node: Any = metrics
-        for key in path.split("."):
-            node = node.get(key) if isinstance(node, Mapping) else None
-        ours = node.get("mean") if isinstance(node, Mapping) else node
-        rows.append({"quantity": v.quantity, "dissertation": v.value, "this run": ours})
-    return pd.DataFrame(rows)
+#: The ankle (sagittal): the joint of the transition example (experiment 5).
+_ANKLE = ("jRightAnkle", "Sagittal")
+
+
+def transition_metrics(example: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """Experiment 5's numbers: the ankle RMSE before and after the transition of :func:`transition_example`.
+
+    None when there is no example.
+    """
+    if example is None:
+        return None
+    tt = example["time_s"] - example["t_transition_s"]
+    err = example["predicted"][_ANKLE].to_numpy() - example["measured"][_ANKLE].to_numpy()
+    return {
+        "subject": example["subject"],
+        "t_transition_s": example["t_transition_s"],
+        "rmse_before_deg": float(np.sqrt(np.mean(err[tt < 0] ** 2))),
+        "rmse_after_deg": float(np.sqrt(np.mean(err[tt >= 0] ** 2))),
+    }
+
+
+class _Figures(Mapping[str, Any]):
+    """Figures by name, each built (once) when first looked up, so a notebook cell shows the one it asks for."""
+
+    def __init__(self, builders: Mapping[str, Callable[[], Any]]) -> None:
+        self._builders = dict(builders)
+        self._built: dict[str, Any] = {}
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in self._built:
+            self._built[name] = self._builders[name]()
+        return self._built[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._builders)
+
+    def __len__(self) -> int:
+        return len(self._builders)
+
+
+@dataclass
+class CoordinationResult(chapters.ChapterResult):
+    """What :func:`run` returns: Chapter 4's tables, fitted default model and timings.
+
+    Attributes
+    ----------
+    params
+        The validated ``coordination`` parameters the chapter ran with.
+    profile
+        The parameter profile (``smoke``, ``default``, ``full``).
+    cohort
+        The HD coordination cohort (the unseen subjects left out).
+    default_model
+        The model saved for Chapter 7 (:func:`~analysis.coordination.experiments.fit_default_model`).
+    exp1, kept
+        Experiment 1's results table and the test predictions of every repeat
+        (``{repeat: {"split": Split, "predictions": {part number: DataFrame}}}``).
+    exp1_subject
+        Experiment 1 with a separate validation subject (None unless ``compare_validation_subject``).
+    sensors, ablation
+        Experiments 2 (lower-limb inputs) and 4 (ankle with the measured knee among the inputs).
+    by_n, by_p
+        Experiment 3 on stairs: by number of training subjects and by percent of each subject's data.
+    transition
+        Experiment 5's example (:func:`transition_example`), or None.
+    baselines
+        The baselines' results (column ``model``).
+    search_results, best
+        Experiment 6: one row per setting, and the chosen training parameters.
+    real, real_info
+        Experiment 7: the results on the real public mocap (column ``collection``) and each collection's
+        description.
+    timings_s
+        Wall-clock seconds of each step and ``total_s`` (differ run to run).
+    """
+
+    chapter: ClassVar[chapters.Chapter] = chapters.chapter("coordination")
+
+    params: CoordinationParams
+    profile: str
+    cohort: Cohort
+    default_model: ModelArtifact
+    exp1: pd.DataFrame
+    kept: dict[int, dict[str, Any]]
+    exp1_subject: pd.DataFrame | None
+    sensors: pd.DataFrame
+    by_n: pd.DataFrame
+    by_p: pd.DataFrame
+    ablation: pd.DataFrame
+    transition: dict[str, Any] | None
+    baselines: pd.DataFrame
+    search_results: pd.DataFrame
+    best: dict[str, Any]
+    real: pd.DataFrame
+    real_info: dict[str, Any]
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def data_source(self) -> str:
+        """The cohort's data source (``synthetic cohort`` or the user's), stamped on the figures and metrics."""
+        return self.cohort.data_source
+
+    @property
+    def order(self) -> list[str]:
+        """The activity groups present in experiment 1, in the chapter's order (flat, stairs, CHAMP)."""
+        return [a for a in ("flat", "stairs", "champ") if a in set(self.exp1.activity)]
+
+    def metrics(self) -> dict[str, Any]:
+        """``results/ch4/metrics.json``: :func:`chapter_metrics`, the transition and the timings."""
+        m = chapter_metrics(
+            self.params,
+            exp1=self.exp1,
+            exp1_subject=self.exp1_subject,
+            sensors=self.sensors,
+            ablation=self.ablation,
+            by_n=self.by_n,
+            by_p=self.by_p,
+            baselines=self.baselines,
+            search=self.search_results,
+            best=self.best,
+            real=self.real,
+            real_info=self.real_info,
+            model_meta=self.default_model.meta,
+            data_source=self.data_source,
+        )
+        m["transition"] = transition_metrics(self.transition)
+        m["timings_s"] = dict(self.timings_s)
+        return m
+
+    def figure_data_source(self, name: str) -> str:
+        """The data source to stamp on figure ``name`` (the real-mocap figure is ``real public mocap``)."""
+        return "real public mocap" if name == "real_mocap_rmse" else self.data_source
+
+    def figures(self) -> Mapping[str, Any]:
+        """The chapter's figures by name (:data:`analysis.coordination.plots.FIGURE_NAMES`), built when looked up.
+
+        Fig 4.7 is absent when experiment 3 was skipped, Fig 4.5 when no test part has the transition.
+        """
+        P = self.params
+        builders: dict[str, Callable[[], Any]] = {
+            "fig4_3_predictions": lambda: plots.predictions(self.cohort, self.kept[0], self.order, P.figure_seconds),
+            "fig4_4_rmse_by_activity": lambda: plots.rmse_by_activity(self.exp1, self.order),
+            "fig4_6_sensor_configuration": lambda: plots.sensor_configuration(self.exp1, self.sensors, self.order),
+            "fig4_7_amount_of_data": lambda: plots.amount_of_data(self.by_n, self.by_p),
+            "fig4_9_knee_ablation": lambda: plots.knee_ablation(self.exp1, self.ablation, self.order),
+            "fig4_5_transition": lambda: plots.transition(
+                self.transition, before=P.transition_before, after=P.transition_after, window_s=P.transition_window_s
+            ),
+            "real_mocap_rmse": lambda: plots.real_mocap_rmse(self.real),
+        }
+        if self.by_n.empty:
+            del builders["fig4_7_amount_of_data"]
+        if self.transition is None:
+            del builders["fig4_5_transition"]
+        return _Figures(builders)
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """The tables the notebook shows, by name (``validation`` only with ``compare_validation_subject``)."""
+        P, m, order = self.params, self.metrics(), self.order
+        idx = self.cohort.index
+        out: dict[str, pd.DataFrame] = {
+            "cohort": idx.assign(minutes=[len(f) / 60 / 60 for f in self.cohort.frames])
+            .groupby("group")
+            .agg(subjects=("subject", "nunique"), trials=("trial", "size"), minutes=("minutes", "sum")),
+            "by_activity": self.exp1.groupby(["activity", "joint"])[list(MEASURES)]
+            .agg(["mean", "std"])
+            .reindex(order, level=0),
+            "activity_tests": pd.DataFrame(
+                [
+                    {"measure": meas, "joint": joint, **r}
+                    for meas in ("rmse_deg", "pcc")
+                    for joint, tests in m["activity_tests"][meas].items()
+                    for r in tests
+                ]
+            ),
+            "sensor_tost": pd.DataFrame(
+                [
+                    {
+                        "activity": a,
+                        **{k: r.get(k) for k in ("mean_diff", "p_lower", "p_upper", "ci90", "equivalent", "skipped")},
+                    }
+                    for a, r in m["sensor_tost"].items()
+                ]
+            ),
+            "data_tests": pd.DataFrame(
+                [
+                    {
+                        "comparison": k,
+                        **{
+                            f: v["mean"].get(f)
+                            for f in ("test", "mean_diff", "p", "d_z", "p_lower", "p_upper", "equivalent", "skipped")
+                        },
+                    }
+                    for k, v in {**m.get("data_subjects_tests", {}), **m.get("data_percent_tost", {})}.items()
+                ]
+            ),
+            "knee_ablation": pd.DataFrame(
+                [
+                    {
+                        "activity": a,
+                        "delta_rmse_deg": r["delta_rmse_deg"],
+                        **{f: r["test"].get(f) for f in ("mean_diff", "t", "p", "d_z", "skipped")},
+                    }
+                    for a, r in m["ablation_no_knee"].items()
+                ]
+            ),
+            "baselines": pd.concat([self.exp1.assign(model="lstm"), self.baselines])
+            .groupby(["model", "activity", "joint"])["rmse_deg"]
+            .mean()
+            .unstack("model")
+            .reindex(order, level=0),
+            "search_ranges": pd.DataFrame(
+                [
+                    {
+                        "hyperparameter": k,
+                        "values searched": v,
+                        "grid": k == P.search.grid_parameter,
+                        "chosen": self.best.get(k),
+                    }
+                    for k, v in P.search.space.items()
+                ]
+            ),
+            "search": self.search_results,
+            "real_mocap_info": pd.DataFrame(self.real_info).T,
+            "real_mocap": self.real.groupby(["collection", "activity", "joint"])[
+                ["rmse_deg", "pcc", "percent_rom_error"]
+            ].mean(),
+        }
+        if self.exp1_subject is not None and len(self.exp1_subject):
+            both = pd.concat(
+                [
+                    self.exp1.assign(validation="trial of the held-out subject"),
+                    self.exp1_subject.assign(validation="separate subject"),
+                ]
+            )
+            out["validation"] = (
+                both.groupby(["validation", "activity", "joint"])[["rmse_deg", "pcc"]].mean().unstack("validation")
+            )
+        return out
+
+
+def run(
+    params: CoordinationParams,
+    *,
+    profile: str,
+    progress: bool | None = None,
+    model_file: str | Path | None = paths.COORDINATION_MODEL_FILE,
+) -> CoordinationResult:
+    """Run Chapter 4: the default model for Chapter 7, then experiments 1-7 (see the module docstring).
+
+    Parameters
+    ----------
+    params
+        The validated ``coordination`` section (``analysis.params.validate_section("coordination", ...)``).
+    profile
+        The parameter profile; recorded in the saved default model's metadata.
+    progress
+        tqdm progress bars (None: ``params.progress``).
+    model_file
+        Where the default model is saved (default ``data/processed/models/coordination_default.pt``, the
+        stage's output that Chapter 7 loads); None: not saved.
+
+    Returns
+    -------
+    CoordinationResult
+        The tables, the default model and the timings; ``metrics()`` and ``figures()``.
+    """
+    P = params
+    show = P.progress if progress is None else bool(progress)
+    t_start = time.perf_counter()
+    timings: dict[str, float] = {}
+
+    def timed(name: str, t: float) -> None:
+        timings[name] = time.perf_counter() - t
+
+    cohort = load_cohort(paths.INTERIM_DIR, P.source, exclude_subjects=P.unseen_subjects)
+
+    t = time.perf_counter()
+    default_model = fit_default_model(
+        cohort,
+        training=training_kwargs(P.training.model_dump(), progress=show, epochs=P.default_model_epochs),
+        val_fraction=P.default_model_val_fraction,
+        seed=P.seed,
+        eval_input_scaling=P.eval_input_scaling,
+        meta={"profile": profile, "source": P.source},
+    )
+    if model_file is not None:
+        paths.ensure_dir(Path(model_file).parent)
+        default_model.save(model_file)
+    timed("default_model_s", t)
+
+    t = time.perf_counter()
+    exp1, kept = experiment_activity(cohort, P, keep_predictions=True, progress=show)
+    timed("exp1_s", t)
+    exp1_subject = None
+    if P.compare_validation_subject:
+        t = time.perf_counter()
+        exp1_subject, _ = experiment_activity(cohort, P, validation="subject", progress=show)
+        timed("exp1_validation_subject_s", t)
+
+    t = time.perf_counter()
+    sensors = experiment_sensors(cohort, P, progress=show)
+    timed("exp2_s", t)
+
+    t = time.perf_counter()
+    by_n, by_p = experiment_data(cohort, P, progress=show)
+    timed("exp3_s", t)
+
+    t = time.perf_counter()
+    ablation = experiment_ablation(cohort, P, progress=show)
+    timed("exp4_s", t)
+
+    tr = transition_example(
+        cohort,
+        kept,
+        before=P.transition_before,
+        after=P.transition_after,
+        window_s=P.transition_window_s,
+    )
+
+    t = time.perf_counter()
+    baselines = experiment_baselines(cohort, P, progress=show)
+    timed("baselines_s", t)
+
+    t = time.perf_counter()
+    search_results = search.run_search(
+        cohort, search=P.search.model_dump(), training=P.training.model_dump(), seed=P.seed, val_fraction=P.val_fraction
+    )
+    best = search.best_setting(search_results, P.training.model_dump(), P.search.fixed)
+    timed("exp6_search_s", t)
+
+    t = time.perf_counter()
+    real_tables, real_info = [], {}
+    for coll in P.real_mocap.collections:
+        rc = realmocap.load_collection(
+            paths.INTERIM_DIR,
+            P.real_mocap.source,
+            coll,
+            group_by=P.real_mocap.group_by[coll],
+            rate_hz=P.real_mocap.rate_hz,
+        )
+        tab, info = realmocap.run_collection(
+            rc,
+            n_folds=P.real_mocap.n_folds,
+            seed=P.seed,
+            training=training_kwargs(P.training.model_dump(), progress=show, **P.real_mocap.training),
+        )
+        real_tables.append(tab.assign(collection=coll))
+        real_info[coll] = info
+    real = pd.concat(real_tables, ignore_index=True)
+    timed("exp7_real_mocap_s", t)
+
+    timings["total_s"] = time.perf_counter() - t_start
+    return CoordinationResult(
+        params=P,
+        profile=profile,
+        cohort=cohort,
+        default_model=default_model,
+        exp1=exp1,
+        kept=kept,
+        exp1_subject=exp1_subject,
+        sensors=sensors,
+        by_n=by_n,
+        by_p=by_p,
+        ablation=ablation,
+        transition=tr,
+        baselines=baselines,
+        search_results=search_results,
+        best=best,
+        real=real,
+        real_info=real_info,
+        timings_s=timings,
+    )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import types
 
 import numpy as np
@@ -136,6 +137,7 @@ def test_chapter_metrics_have_the_contract_keys(cohort):
     assert set(m["data_subjects"]) == {"1"} and set(m["data_percent"]) == {"50", "100"}
     assert "delta_rmse_deg" in m["ablation_no_knee"]["champ"]
     assert set(m["baselines"]) == {"linear", "lstm"}
+    assert not any("dissertation" in k for k in m)
     P.data_subjects = [5]
     with pytest.raises(ValueError, match="stairs subjects"):
         chapter.experiment_data(cohort, P)
@@ -198,3 +200,124 @@ def test_data_experiment_is_skipped_with_a_single_stairs_subject():
     )
     by_n, by_p = chapter.experiment_data(c, P)
     assert by_n.empty and by_p.empty and "n_subjects" in by_n.columns and "percent" in by_p.columns
+
+
+def test_coordination_result_reports_what_run_computed(cohort):
+    """CoordinationResult: metrics = chapter_metrics + transition + timings; figures and tables from its tables."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from analysis.chapters import ChapterResult
+    from analysis.coordination import CoordinationResult
+    from analysis.coordination.experiments import fit_default_model
+    from analysis.coordination.plots import FIGURE_NAMES
+
+    P = types.SimpleNamespace(
+        repeats=2,
+        seed=1,
+        val_fraction=0.3,
+        eval_input_scaling="per_trial",
+        progress=False,
+        training=types.SimpleNamespace(model_dump=lambda: TRAIN),
+        tost_low_deg=-3.0,
+        tost_high_deg=3.0,
+        alpha=0.05,
+        data_subjects=[1],
+        data_percent=[50.0, 100.0],
+        baselines=["linear"],
+        mlp_hidden=[4],
+        figure_seconds=1.0,
+        transition_before="walk",
+        transition_after="stair_descent",
+        transition_window_s=1.0,
+        search=types.SimpleNamespace(grid_parameter="window", space={"window": [4]}),
+    )
+    exp1, kept = chapter.experiment_activity(cohort, P, keep_predictions=True)
+    by_n, by_p = chapter.experiment_data(cohort, P)
+    real = exp1.assign(collection="bandai-namco-1")
+    res = CoordinationResult(
+        params=P,
+        profile="smoke",
+        cohort=cohort,
+        default_model=fit_default_model(cohort, training=TRAIN, seed=1),
+        exp1=exp1,
+        kept=kept,
+        exp1_subject=None,
+        sensors=chapter.experiment_sensors(cohort, P),
+        by_n=by_n,
+        by_p=by_p,
+        ablation=chapter.experiment_ablation(cohort, P),
+        transition=None,
+        baselines=chapter.experiment_baselines(cohort, P),
+        search_results=pd.DataFrame({"window": [4], "val_rmse_deg": [5.0], "test_rmse_deg": [5.5], "seconds": [1.0]}),
+        best={"window": 4},
+        real=real,
+        real_info={"bandai-namco-1": {"n_trials": 9}},
+        timings_s={"exp1_s": 1.0, "total_s": 2.0},
+    )
+    assert isinstance(res, ChapterResult) and res.chapter.results_key == "ch4"
+    m = res.metrics()
+    assert m["transition"] is None and m["timings_s"] == {"exp1_s": 1.0, "total_s": 2.0}
+    assert m["rmse_deg"]["flat"]["knee"]["mean"] == pytest.approx(
+        exp1.query("activity == 'flat' and joint == 'knee'")["rmse_deg"].mean()
+    )
+    assert m["real_mocap"]["bandai-namco-1"]["n_trials"] == 9 and m["search"]["n_settings"] == 1
+    figs = res.figures()
+    assert set(figs) == set(FIGURE_NAMES) - {"fig4_5_transition"}
+    assert figs["fig4_4_rmse_by_activity"] is figs["fig4_4_rmse_by_activity"]  # built once
+    assert all(len(figs[name].axes) >= 1 for name in figs)
+    t = np.arange(-60, 60) / 60
+    ch = ("jRightAnkle", "Sagittal")
+    example = {
+        "subject": "stairs0",
+        "t_transition_s": 2.0,
+        "time_s": t + 2.0,
+        "predicted": pd.DataFrame({ch: np.sin(t)}, index=t + 2.0),
+        "measured": pd.DataFrame({ch: np.cos(t)}, index=t + 2.0),
+    }
+    with_transition = dataclasses.replace(res, transition=example)
+    assert "fig4_5_transition" in with_transition.figures()
+    assert with_transition.figures()["fig4_5_transition"].axes[0].get_xlabel() == "time from transition (s)"
+    assert with_transition.metrics()["transition"]["subject"] == "stairs0"
+    assert res.figure_data_source("real_mocap_rmse") == "real public mocap"
+    assert res.figure_data_source("fig4_3_predictions") == "synthetic cohort"
+    tables = res.tables()
+    assert "validation" not in tables and list(tables["by_activity"].index.get_level_values(0).unique()) == res.order
+    assert set(tables["knee_ablation"]["activity"]) == {"flat", "stairs", "champ"}
+    assert "dissertation optimum" not in tables["search_ranges"].columns
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
+def test_transition_metrics_split_the_error_at_the_transition():
+    t = np.arange(-60, 60) / 60
+    ch = ("jRightAnkle", "Sagittal")
+    measured = pd.DataFrame({ch: np.zeros(t.size)}, index=t)
+    predicted = pd.DataFrame({ch: np.where(t < 0, 1.0, 2.0)}, index=t)
+    ex = {"subject": "S1", "t_transition_s": 10.0, "time_s": t + 10.0, "predicted": predicted, "measured": measured}
+    out = chapter.transition_metrics(ex)
+    assert out == {"subject": "S1", "t_transition_s": 10.0, "rmse_before_deg": 1.0, "rmse_after_deg": 2.0}
+    assert chapter.transition_metrics(None) is None
+
+
+def test_the_chapter_types_no_dissertation_value():
+    """Dissertation values live in analysis/reference only (issue 16): the chapter has no comparison of its own."""
+    assert not hasattr(chapter, "comparison_table")
+
+
+def test_the_notebook_only_calls_run_and_narrates():
+    """Notebook 04 runs the chapter with run(), writes result.metrics() and compares through analysis.reference."""
+    import nbformat
+
+    from analysis.chapters import chapter as chapter_row
+    from analysis.paths import PROJECT_ROOT
+
+    nb = nbformat.read(PROJECT_ROOT / chapter_row("coordination").notebook, as_version=4)
+    code = "\n".join(c.source for c in nb.cells if c.cell_type == "code")
+    assert "result = run(P, profile=profile)" in code and "METRICS = result.metrics()" in code
+    assert "write_metrics(\n    CHAPTER.results_key,\n    METRICS," in code
+    assert "comparison_table(CHAPTER.results_key, METRICS" in code
+    for built_here in ("metrics[", "chapter_metrics", "experiment_", "load_reference_values", "dissertation optimum"):
+        assert built_here not in code, built_here
+    assert all(c.get("execution_count") is None and not c.get("outputs") for c in nb.cells if c.cell_type == "code")
