@@ -4,9 +4,14 @@ Beyond the dissertation: right-knee cycles of the ingested public mocap
 (``data/interim/public_mocap``) are clustered with the same algorithms, K =
 the number of activity classes, and scored against the activity of the file
 each cycle came from (its index / file name) with the adjusted Rand index.
+The caller builds the segmenter and hands it in, so this module needs nothing
+from :mod:`analysis.modes.chapter`.
 """
 
 from __future__ import annotations
+
+import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -17,9 +22,33 @@ from . import labels as L
 from .clustering import ClusterScan
 from .cycles import extract_cycles
 
+if TYPE_CHECKING:
+    from ..gait import CycleSegmenter
+    from .params import ModesParams
 
-def cluster_public_mocap(P, *, interim_root=None, progress: bool = False) -> dict | None:
+__all__ = ["cluster_public_mocap"]
+
+
+def cluster_public_mocap(
+    params: ModesParams,
+    segmenter: CycleSegmenter,
+    *,
+    interim_root: str | os.PathLike | None = None,
+    progress: bool = False,
+) -> dict | None:
     """Cluster the public mocap's knee cycles; ``None`` when the source was not ingested.
+
+    Parameters
+    ----------
+    params
+        The validated ``modes`` parameters (``mocap_source``, ``mocap_label_map``, ``channel``, ``seed``, ...).
+    segmenter
+        The segmenter that cuts the cycles (the chapter builds it:
+        :func:`analysis.modes.chapter.mocap_segmenter`).
+    interim_root
+        The interim data folder (default :data:`analysis.paths.INTERIM_DIR`).
+    progress
+        Show a progress bar.
 
     Returns
     -------
@@ -30,8 +59,7 @@ def cluster_public_mocap(P, *, interim_root=None, progress: bool = False) -> dic
     """
     from sklearn.metrics import adjusted_rand_score
 
-    from .chapter import make_segmenter
-
+    P = params
     root = interim_root or paths.INTERIM_DIR
     try:
         ds = InterimDataset(root, sources=[P.mocap_source])
@@ -45,10 +73,7 @@ def cluster_public_mocap(P, *, interim_root=None, progress: bool = False) -> dic
     if "same_take_as" in idx.columns:
         idx = idx[idx["same_take_as"].isna()]
     ds = ds._with_index(idx.reset_index(drop=True))
-    seg = make_segmenter(P).clone(
-        min_prominence_deg=P.mocap_min_prominence_deg, max_relative_deviation=P.mocap_max_relative_deviation
-    )
-    cs = extract_cycles(ds, seg, tuple(P.channel), progress=progress)
+    cs = extract_cycles(ds, segmenter, tuple(P.channel), progress=progress)
     if len(cs) == 0:
         return None
     classes = cs.table[L.ACTIVITY].map(dict(P.mocap_label_map)).to_numpy().astype(str)

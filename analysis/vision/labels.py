@@ -275,8 +275,8 @@ def manual_labels_at(
     Parameters
     ----------
     truth
-        A trial's ground truth (:func:`analysis.synth.cohort.read_truth`): index
-        ``time_s``, column ``terrain``.
+        A trial's manual labels (:func:`analysis.io.interim.read_trial_labels`; for the synthetic
+        cohort the generator's ground truth): index ``time_s``, column ``terrain``.
     times_s
         Frame times on the kinematics clock; the nearest truth row is used.
     path

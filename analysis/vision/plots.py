@@ -1,15 +1,20 @@
-"""Figures of Chapter 6; each function returns a matplotlib figure (the notebook saves it under ``figures/ch6``)."""
+"""Figures of Chapter 6; each function returns a matplotlib figure (:meth:`analysis.vision.chapter.VisionResult.figure`
+builds them by name, the notebook saves them under ``figures/ch6``)."""
 
 from __future__ import annotations
 
 import string
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
 from ..plotting import new_figure
 from .labels import CLASS_NAMES, MANUAL, TIME
-from .study import MODELS, ROLE, TRIAL, VisionResults
+from .study import MODELS, ROLE, TRIAL
+
+if TYPE_CHECKING:
+    from .study import ArmResults
 
 __all__ = [
     "MODEL_TITLES",
@@ -42,7 +47,7 @@ def _level(labels, classes) -> np.ndarray:
     return np.array([order.get(x, np.nan) for x in labels], dtype=float)
 
 
-def plot_timelines(res: VisionResults):
+def plot_timelines(res: ArmResults):
     """Fig 6.4: actual (manual) and predicted (filtered) mode over time for the unseen subject, both models.
 
     Transitions are marked with their letter (as in Table 6.2; ``?``: missed) and an arrow from the kinematic
@@ -87,7 +92,7 @@ def plot_timelines(res: VisionResults):
     return fig
 
 
-def plot_confusions(res: VisionResults, *, role: str = "test"):
+def plot_confusions(res: ArmResults, *, role: str = "test"):
     """Row-normalised confusion matrices (percent of each actual class) of both models; counts in brackets."""
     fig, axes = new_figure(1, len(MODELS), aspect=0.45)
     key = f"{role}_overall"
@@ -116,7 +121,7 @@ def plot_confusions(res: VisionResults, *, role: str = "test"):
     return fig
 
 
-def plot_example_frames(res: VisionResults, images: dict[str, list[tuple[np.ndarray, str, str]]]):
+def plot_example_frames(res: ArmResults, images: dict[str, list[tuple[np.ndarray, str, str]]]):
     """Example test frames per actual class with the pretrained model's prediction (green: right, red: wrong).
 
     ``images``: class -> list of ``(image, actual, predicted)``.
@@ -140,7 +145,7 @@ def plot_example_frames(res: VisionResults, images: dict[str, list[tuple[np.ndar
     return fig
 
 
-def plot_lead_times(res: VisionResults):
+def plot_lead_times(res: ArmResults):
     """Lead time per transition of the unseen subject, both models side by side (missed: a cross at zero)."""
     tabs = {m: res.lead_tables[m] for m in MODELS}
     n = max(len(t) for t in tabs.values())

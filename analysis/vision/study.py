@@ -1,13 +1,15 @@
-"""Chapter 6 end to end: frame table, cached features, both arms over seeds, evaluation, statistics.
+"""Chapter 6's steps: frame table, cached features, both arms over seeds, evaluation, statistics.
 
 :func:`build_frame_table` samples every terrain trial's head-camera video at
 5 Hz on the kinematics clock, tags each frame with its gait cycle's Chapter 5
-label and its manual label (ground truth), and marks transition frames.
-:func:`run_study` trains the pretrained and the random-initialisation arm for
-each seed on the training subjects' steady-state frames only and evaluates
-them on the unseen test subject (manual labels) and on the subject filmed in
-the building never seen in training; :class:`VisionResults` holds everything
-the notebook shows and :meth:`VisionResults.metrics` what ``metrics.json`` gets.
+label and its manual label, and marks transition frames.
+:func:`train_and_evaluate` trains the pretrained and the random-initialisation
+arm for each seed on the training subjects' steady-state frames only and
+evaluates them on the unseen test subject (manual labels) and on the subject
+filmed in the building never seen in training; :class:`ArmResults` holds what
+it produced. The chapter's entry point, :func:`analysis.vision.chapter.run`,
+chains these steps from the parameters and returns the
+:class:`~analysis.vision.chapter.VisionResult` (metrics and figures).
 
 Subject roles (the Chapter 5 contract): the last terrain subject is the one in
 the held-out building, the one before it is the unseen test subject, the rest
@@ -26,9 +28,9 @@ import hashlib
 import json
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -36,9 +38,8 @@ import torch
 from tqdm.auto import tqdm
 
 from ..atomic import atomic_path
-from ..io.interim import read_trial_parquet
+from ..io.interim import read_trial_labels, read_trial_parquet
 from ..io.pupil import read_pupil
-from ..synth.cohort import read_truth, truth_path_for
 from .backbones import build_backbone, extract_features, recalibrate_batchnorm, resolve_architecture
 from .evaluate import accuracy_summary, lead_times, majority_filter
 from .labels import (
@@ -56,12 +57,15 @@ from .labels import (
 )
 from .train import fine_tune, fit_head, predict_head, predict_images
 
+if TYPE_CHECKING:
+    from .params import VisionParams
+
 __all__ = [
     "MANUAL_TRANSITION",
     "MODELS",
     "ROLE",
     "TRIAL",
-    "VisionResults",
+    "ArmResults",
     "build_frame_table",
     "calibration_rows",
     "check_roles_against_labels",
@@ -70,7 +74,7 @@ __all__ = [
     "example_rows",
     "feature_cache_key",
     "resolve_roles",
-    "run_study",
+    "train_and_evaluate",
     "training_mask",
 ]
 
@@ -129,7 +133,6 @@ def build_frame_table(
     *,
     interim_root: str | os.PathLike,
     video_root: str | os.PathLike,
-    raw_root: str | os.PathLike,
     roles: dict[str, str],
     rate_hz: float,
     transition_window_s: float,
@@ -143,10 +146,10 @@ def build_frame_table(
     (window before a change of the cycle label), ``manual_label`` and
     :data:`MANUAL_TRANSITION` (window before a change of the manual label).
 
-    ``raw_root`` is the folder the index's relative ``raw_path`` values start
-    from (:data:`analysis.paths.PROJECT_ROOT`: the ingest stage stores them with
-    :func:`analysis.paths.relative_to_root`); the manual labels come from the raw
-    trial's ground-truth sidecar.
+    The manual labels are the ones the ingest stage wrote beside each interim
+    trial (the index's ``labels_path``, read with
+    :func:`analysis.io.interim.read_trial_labels`); nothing is read from the raw
+    data.
 
     Returns
     -------
@@ -175,10 +178,12 @@ def build_frame_table(
         tagged = tag_frames_with_cycles(frames[TIME].to_numpy(), cycles)
         frames = pd.concat([frames, tagged], axis=1)
         frames[TRANSITION] = transition_mask(frames[TIME], frames[MODE], window_s=transition_window_s)
-        truth_file = truth_path_for(Path(raw_root) / str(row.raw_path))
-        if not truth_file.is_file():
-            raise FileNotFoundError(f"{truth_file}: no ground truth for trial {key} (needed for the manual labels)")
-        frames[MANUAL] = manual_labels_at(read_truth(truth_file), frames[TIME], path=truth_file)
+        truth = read_trial_labels(interim_root, row)
+        if truth is None:
+            raise FileNotFoundError(
+                f"{interim_root}: trial {key} of the interim index has no labels_path (needed for the manual labels)"
+            )
+        frames[MANUAL] = manual_labels_at(truth, frames[TIME], path=Path(interim_root) / str(row.labels_path))
         frames[MANUAL_TRANSITION] = transition_mask(frames[TIME], frames[MANUAL], window_s=transition_window_s)
         frames.insert(0, ROLE, roles[subject])
         frames.insert(0, TRIAL, key)
@@ -308,8 +313,36 @@ def _features(
 
 
 @dataclass
-class VisionResults:
-    """Everything one run of the study produced (see :func:`run_study`)."""
+class ArmResults:
+    """What :func:`train_and_evaluate` produced for both arms over all seeds.
+
+    Attributes
+    ----------
+    classes
+        The classifier's classes (the training frames' modes, dominant modes first).
+    architecture
+        The backbone (``efficientnet_lite0`` or ``resnet18``).
+    weights
+        Arm -> its weights in words.
+    roles
+        Subject -> ``train`` | ``test`` | ``new_building``.
+    per_seed
+        One row per seed and arm: accuracies, mean lead time, missed and spurious switches, transitions.
+    predictions
+        The test and new-building frames with each arm's raw and majority-filtered predictions (first seed).
+    lead_tables
+        Arm -> the test subject's transitions with their lead times (first seed).
+    summaries
+        Arm -> ``<role>_overall`` / ``<role>_steady`` accuracy summaries (first seed).
+    stats
+        Measure -> paired t-test of the arms (:func:`compare_arms`).
+    frames
+        The frame table (:func:`build_frame_table`).
+    n_train_frames
+        Frames the heads trained on (:func:`training_mask`).
+    label_agreement
+        Share of training frames whose cycle label equals their manual label.
+    """
 
     classes: list[str]
     architecture: str
@@ -323,60 +356,11 @@ class VisionResults:
     frames: pd.DataFrame
     n_train_frames: int
     label_agreement: float
-    params: dict[str, Any] = field(default_factory=dict)
-
-    def metrics(self) -> dict[str, Any]:
-        """The numbers ``results/ch6/metrics.json`` holds (means over seeds; per-transition values of the first seed)."""
-        ps = self.per_seed.groupby("model")
-        mean = lambda col: {m: float(ps[col].mean()[m]) for m in MODELS}  # noqa: E731
-        sd = lambda col: {m: float(ps[col].std(ddof=1)[m]) if ps[col].count()[m] > 1 else float("nan") for m in MODELS}  # noqa: E731
-        lead = {}
-        for m in MODELS:
-            tab = self.lead_tables[m]
-            lead[m] = {
-                "mean": float(ps["lead_time_mean_s"].mean()[m]),
-                "sd_over_seeds": sd("lead_time_mean_s")[m],
-                "per_transition": [
-                    {
-                        "transition": int(r.transition),
-                        "time_s": float(r.time_s),
-                        "from": r.from_mode,
-                        "to": r.to_mode,
-                        "lead_s": None if r.missed else float(r.lead_s),
-                        "missed": bool(r.missed),
-                        "clipped": bool(r.clipped),
-                    }
-                    for r in tab.itertuples()
-                ],
-            }
-        return {
-            "overall_accuracy": mean("overall_accuracy"),
-            "overall_accuracy_sd": sd("overall_accuracy"),
-            "steady_state_accuracy": mean("steady_state_accuracy"),
-            "steady_state_accuracy_sd": sd("steady_state_accuracy"),
-            "lead_time_s": lead,
-            "missed_transitions": mean("missed_transitions"),
-            "spurious_switches": mean("spurious_switches"),
-            "n_transitions": int(self.per_seed["n_transitions"].iloc[0]),
-            "new_building_accuracy": mean("new_building_accuracy"),
-            "new_building_steady_state_accuracy": mean("new_building_steady_state_accuracy"),
-            "per_class_recall": {m: self.summaries[m]["test_overall"]["per_class"] for m in MODELS},
-            "confusion_test": {
-                m: self.summaries[m]["test_overall"]["confusion"].to_dict(orient="index") for m in MODELS
-            },
-            "per_seed": self.per_seed.to_dict(orient="records"),
-            "statistics": self.stats,
-            "backbone": self.architecture,
-            "weights": self.weights,
-            "classes": self.classes,
-            "subject_roles": self.roles,
-            "n_frames": {r: int((self.frames[ROLE] == r).sum()) for r in ROLES},
-            "n_train_frames": self.n_train_frames,
-            "cycle_label_agreement_train": self.label_agreement,
-        }
 
 
-def _evaluate(frames: pd.DataFrame, pred: np.ndarray, classes: list[str], p: Any) -> tuple[dict, pd.DataFrame, int]:
+def _evaluate(
+    frames: pd.DataFrame, pred: np.ndarray, classes: list[str], p: VisionParams
+) -> tuple[dict, pd.DataFrame, int]:
     out: dict[str, Any] = {}
     lead_tab, spurious = pd.DataFrame(), 0
     for role in ("test", "new_building"):
@@ -405,16 +389,16 @@ def _class_order(modes: Sequence[str]) -> list[str]:
     return [c for c in CLASS_NAMES if c in present] + sorted(present - set(CLASS_NAMES))
 
 
-def run_study(
+def train_and_evaluate(
     frames: pd.DataFrame,
     folders: dict[str, Path],
-    p: Any,
+    p: VisionParams,
     *,
     cache_dir: str | os.PathLike | None,
     device: str | torch.device | None = None,
     progress: bool = False,
     on_seed: Callable[[int], None] | None = None,
-) -> VisionResults:
+) -> ArmResults:
     """Train and evaluate both arms for ``p.n_seeds`` seeds (``p``: the validated ``vision`` parameters).
 
     Per seed ``s = p.seed + i``: the random arm's backbone is initialised with
@@ -536,7 +520,7 @@ def run_study(
             filt[loc] = majority_filter(part[f"pred_{model}"].to_numpy(), p.filter_frames)
         pred_table[f"filtered_{model}"] = filt
     agree = frames.loc[train, MODE].astype(str).to_numpy() == frames.loc[train, MANUAL].to_numpy()
-    return VisionResults(
+    return ArmResults(
         classes=classes,
         architecture=arch,
         weights=weights,

@@ -1,4 +1,4 @@
-"""A tiny terrain cohort written in the interim layout, with ground-truth sidecars, for Chapter 5's tests."""
+"""A tiny terrain cohort written in the interim layout, with its manual labels beside each trial, for Chapter 5's tests."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 
 from analysis.io import kinematics_columns
-from analysis.io.interim import write_trial_parquet
+from analysis.io.interim import interim_labels_path, write_trial_parquet
+from analysis.io.labels import write_labels
 from analysis.io.trial import Trial
 
 RATE_HZ = 60.0
@@ -64,16 +65,15 @@ def terrain_trial(subject: str, seed: int) -> tuple[Trial, pd.DataFrame]:
 def tiny_cohort(tmp_path_factory):
     """``(interim_root, subjects)`` of four subjects: T01, T02 train, T03 test, T04 new building."""
     root = tmp_path_factory.mktemp("modes_cohort")
-    interim, raw = root / "interim", root / "raw"
+    interim = root / "interim"
     rows = []
     subjects = ["T01", "T02", "T03", "T04"]
     for i, s in enumerate(subjects):
         trial, truth = terrain_trial(s, seed=100 + i)
         rel = f"tiny_terrain/{s}/building_route/1.parquet"
         write_trial_parquet(trial, interim / rel)
-        folder = raw / s
-        folder.mkdir(parents=True)
-        truth.to_parquet(folder / "truth.parquet")
+        labels_rel = interim_labels_path(rel).as_posix()  # the manual labels, where ingest puts them
+        write_labels(truth, interim / labels_rel)
         rows.append(
             {
                 "source": "tiny_terrain",
@@ -83,7 +83,7 @@ def tiny_cohort(tmp_path_factory):
                 "status": "ok",
                 "data_source": "synthetic cohort",
                 "interim_path": rel,
-                "raw_path": str(folder),
+                "labels_path": labels_rel,
             }
         )
     pd.DataFrame(rows).to_csv(interim / "tiny_terrain" / "index.csv", index=False)

@@ -7,8 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from analysis import params
+from analysis import chapters, params
 from analysis.atomic import write_json_atomic
+from analysis.chapters import ChapterResult
 from analysis.modes import chapter
 from analysis.modes import labels as L
 from analysis.reporting import jsonable
@@ -29,7 +30,7 @@ def result(tiny_cohort):
         },
         profile="smoke",
     )
-    return chapter.run_modes(P, interim_root=interim)
+    return chapter.run(P, interim_root=interim)
 
 
 def test_roles_and_splits_keep_the_unseen_subjects_out_of_the_clustering(result):
@@ -63,7 +64,7 @@ def test_label_table_and_patterns_follow_the_contract(result, tmp_path):
 
 
 def test_metrics_hold_what_the_issue_asks_and_serialise(result, tmp_path):
-    m = chapter.chapter_metrics(result)
+    m = result.metrics()
     for key in (
         "n_cycles",
         "r_ratio",
@@ -86,6 +87,59 @@ def test_metrics_hold_what_the_issue_asks_and_serialise(result, tmp_path):
 
 
 def test_same_parameters_same_result(result, tiny_cohort):
-    again = chapter.run_modes(result.params, interim_root=tiny_cohort[0])
+    again = chapter.run(result.params, interim_root=tiny_cohort[0])
     np.testing.assert_array_equal(again.clusters, result.clusters)
-    assert chapter.chapter_metrics(again)["silhouette"] == chapter.chapter_metrics(result)["silhouette"]
+    assert again.metrics()["silhouette"] == result.metrics()["silhouette"]
+
+
+def test_the_result_is_the_chapter_unit(result):
+    import analysis.modes
+
+    assert analysis.modes.run is chapter.run and isinstance(result, ChapterResult)
+    assert result.chapter is chapters.chapter("modes") and result.chapter.results_key == "ch5"
+    assert result.metrics_data_source == "synthetic cohort"  # no public mocap in this run
+
+
+def test_figures_are_named_as_the_files_of_figures_ch5(result):
+    import matplotlib.pyplot as plt
+
+    names = result.figure_names()
+    # mocap_source is null here: no public-mocap figure; pattern_ks (3, 4) and the chosen K give two dendrograms
+    assert names == [
+        "k_criteria",
+        "dendrogram_k3",
+        "dendrogram_k4",
+        "mode_patterns",
+        "confusion_external",
+        "timeline_test",
+        "timeline_new_building",
+    ]
+    figs = result.figures()
+    assert list(figs) == names and all(hasattr(f, "savefig") for f in figs.values())
+    assert result.figure_data_source("k_criteria") == "synthetic cohort"
+    assert result.figure_data_source("public_mocap_clusters") == "real public mocap"
+    with pytest.raises(KeyError, match="public_mocap_clusters"):
+        result.figure("public_mocap_clusters")
+    for f in figs.values():
+        plt.close(f)
+
+
+def test_extra_clusters_describe_the_clusters_beyond_the_dominant_modes(result):
+    extra = result.extra_clusters(4)
+    assert len(extra) == 1 and extra["name"].iloc[0] not in L.MODE_NAMES
+    assert extra["n_cycles"].iloc[0] == int((result.scan.labels_["hac"][4] == extra["cluster"].iloc[0]).sum())
+    assert result.extra_clusters(9).empty  # K outside the scan
+
+
+def test_the_mocap_module_takes_its_segmenter_and_does_not_import_the_chapter():
+    import ast
+    import inspect
+
+    from analysis.modes import mocap
+
+    tree = ast.parse(inspect.getsource(mocap))
+    imported = {(n.module or "") for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)} | {
+        a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names
+    }
+    assert not any(m.endswith("chapter") for m in imported), imported
+    assert list(inspect.signature(mocap.cluster_public_mocap).parameters)[:2] == ["params", "segmenter"]

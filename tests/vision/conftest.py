@@ -1,4 +1,4 @@
-"""A miniature terrain cohort (kinematics, ground truth, head-camera video, cycle labels) for the vision tests.
+"""A miniature terrain cohort (interim kinematics and manual labels, head-camera video, cycle labels) for vision tests.
 
 Four subjects walk 30 s: flat, stairs up, flat, stairs down. Their camera shows
 the terrain 1 s ahead as a colour (flat grey, ascent red, descent blue) plus
@@ -14,9 +14,11 @@ import pandas as pd
 import pytest
 
 from analysis.io.constants import kinematics_columns
-from analysis.io.interim import write_trial_parquet
+from analysis.io.interim import interim_labels_path, write_trial_parquet
+from analysis.io.labels import write_labels
 from analysis.io.pupil import write_pupil_recording
 from analysis.io.trial import Trial
+from analysis.modes.labels import write_cycle_labels
 from analysis.vision.labels import SYNC_FILE
 
 SUBJECTS = ("A1", "A2", "A3", "A4")
@@ -78,9 +80,10 @@ def mini_cohort(tmp_path_factory) -> dict:
         trial = Trial(subject, "route", "1", 60.0, kin, data_source="synthetic cohort")
         interim = root / "interim" / "mini" / subject / "route" / "1.parquet"
         write_trial_parquet(trial, interim)
-        raw = root / "raw" / "lab" / subject / "route" / "1"
-        raw.mkdir(parents=True)
-        pd.DataFrame({"terrain": terrain_at(t)}, index=pd.Index(t, name="time_s")).to_parquet(raw / "truth.parquet")
+        labels_rel = interim_labels_path(f"mini/{subject}/route/1.parquet").as_posix()
+        write_labels(
+            pd.DataFrame({"terrain": terrain_at(t)}, index=pd.Index(t, name="time_s")), root / "interim" / labels_rel
+        )
         video_t = np.arange(-CAMERA_OFFSET_S, DURATION_S + 0.5, 0.2)
         seen = [CLASS_OF[x] for x in terrain_at(video_t + LOOK_AHEAD_S)]
         frames = [
@@ -103,15 +106,22 @@ def mini_cohort(tmp_path_factory) -> dict:
                 "subject": subject,
                 "activity": "route",
                 "trial": "1",
+                "status": "ok",
+                "data_source": "synthetic cohort",
                 "interim_path": f"mini/{subject}/route/1.parquet",
-                "raw_path": f"raw/lab/{subject}/route/1",
+                "labels_path": labels_rel,
             }
         )
         cycles.append(cycles_for(subject, splits[subject]))
+    index = pd.DataFrame(index_rows)
+    index.to_csv(root / "interim" / "mini" / "index.csv", index=False)  # as the ingest stage writes it
+    cycles = pd.concat(cycles, ignore_index=True)
+    labels_path = write_cycle_labels(cycles, root / "processed" / "gait_cycle_labels.parquet")  # Chapter 5's hand-over
     return {
         "root": root,
-        "index": pd.DataFrame(index_rows),
-        "cycles": pd.concat(cycles, ignore_index=True),
+        "index": index,
+        "cycles": cycles,
+        "labels_path": labels_path,
         "interim_root": root / "interim",
         "video_root": root / "pupil",
         "splits": splits,

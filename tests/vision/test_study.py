@@ -1,4 +1,4 @@
-"""The study end to end on the miniature cohort: roles, frame table, no leakage, both arms, metrics."""
+"""The chapter end to end on the miniature cohort: roles, frame table, no leakage, both arms, metrics, figures."""
 
 from __future__ import annotations
 
@@ -6,8 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import params
-from analysis.vision import study
+from analysis import chapters, params
+from analysis.chapters import ChapterResult
+from analysis.vision import chapter, study
 from analysis.vision.labels import MANUAL, MODE, SUBJECT, TRANSITION
 from analysis.vision.study import (
     MANUAL_TRANSITION,
@@ -16,7 +17,7 @@ from analysis.vision.study import (
     build_frame_table,
     check_roles_against_labels,
     resolve_roles,
-    run_study,
+    train_and_evaluate,
     training_mask,
 )
 
@@ -48,7 +49,6 @@ def frame_table(mini_cohort):
         mini_cohort["cycles"],
         interim_root=mini_cohort["interim_root"],
         video_root=mini_cohort["video_root"],
-        raw_root=mini_cohort["root"],
         roles=roles,
         rate_hz=5.0,
         transition_window_s=2.0,
@@ -102,8 +102,8 @@ def _params(**over):
 
 
 @pytest.fixture(scope="module")
-def results(frame_table, tmp_path_factory):
-    frames, folders = frame_table
+def results(mini_cohort, tmp_path_factory):
+    """The chapter's :func:`~analysis.vision.chapter.run` on the mini cohort, the features every head saw, the cache."""
     seen = []
     real_fit = study.fit_head
 
@@ -115,7 +115,13 @@ def results(frame_table, tmp_path_factory):
     mp.setattr(study, "fit_head", spy)
     cache = tmp_path_factory.mktemp("features")
     try:
-        res = run_study(frames, folders, _params(), cache_dir=cache)
+        res = chapter.run(
+            _params(source="mini", transition_window_s=2.0),
+            interim_root=mini_cohort["interim_root"],
+            labels_path=mini_cohort["labels_path"],
+            video_root=mini_cohort["video_root"],
+            cache_dir=cache,
+        )
     finally:
         mp.undo()
     return res, seen, cache
@@ -124,6 +130,7 @@ def results(frame_table, tmp_path_factory):
 def test_fitted_heads_see_exactly_the_training_frames(results, frame_table):
     res, seen, cache = results
     frames, _ = frame_table
+    pd.testing.assert_frame_equal(res.frames, frames)  # run() builds the same frame table from the files
     mask = training_mask(frames)
     assert len(seen) == 2 * len(MODELS)
     for feats in seen:
@@ -154,11 +161,49 @@ def test_study_learns_the_colours_and_vision_leads(results):
     assert len(m["per_seed"]) == 2 * len(MODELS)
     pred = res.predictions
     assert set(pred[ROLE]) == {"test", "new_building"} and {"pred_pretrained", "filtered_random_init"} <= set(pred)
+    assert m["data_source"] == "synthetic cohort"
+
+
+def test_the_result_is_the_chapter_unit_with_its_figures(results):
+    import matplotlib.pyplot as plt
+
+    import analysis.vision
+
+    res = results[0]
+    assert analysis.vision.run is chapter.run and isinstance(res, ChapterResult)
+    assert res.chapter is chapters.chapter("vision") and res.chapter.results_key == "ch6"
+    figs = res.figures()
+    assert list(figs) == list(chapter.FIGURE_NAMES) and all(hasattr(f, "savefig") for f in figs.values())
+    for f in figs.values():
+        plt.close(f)
+    examples = res.example_frames(2)
+    assert set(examples) <= set(res.classes) and all(1 <= len(v) <= 2 for v in examples.values())
+    assert all(img.ndim == 3 and img.shape[2] == 3 for v in examples.values() for img, _, _ in v)
+    assert list(res.lead_table()["transition"]) == ["a", "b", "c"]
+    assert (
+        res.accuracy_table().loc["pretrained", "overall accuracy (%)"]
+        == 100 * res.metrics()["overall_accuracy"]["pretrained"]
+    )
+    assert "efficientnet" in res.figure_data_source and res.figure_data_source.startswith("synthetic cohort")
+    with pytest.raises(KeyError, match="no figure"):
+        res.figure("dendrogram")
+
+
+def test_a_source_mixing_data_sources_is_refused(mini_cohort, tmp_path):
+    import shutil
+
+    interim = tmp_path / "interim"
+    shutil.copytree(mini_cohort["interim_root"], interim)
+    index = pd.read_csv(interim / "mini" / "index.csv", dtype=str)
+    index.loc[0, "data_source"] = "user data"
+    index.to_csv(interim / "mini" / "index.csv", index=False)
+    with pytest.raises(RuntimeError, match="mixes data sources"):
+        chapter.run(_params(source="mini"), interim_root=interim, labels_path=mini_cohort["labels_path"])
 
 
 def test_same_parameters_give_the_same_metrics_with_or_without_the_cache(frame_table, results):
     frames, folders = frame_table
-    again = run_study(frames, folders, _params(n_seeds=1), cache_dir=None)  # per-seed results do not depend on n_seeds
+    again = train_and_evaluate(frames, folders, _params(n_seeds=1), cache_dir=None)  # per-seed: not on n_seeds
     first = results[0].per_seed
     pd.testing.assert_frame_equal(again.per_seed, first[first["seed"] == first["seed"].min()].reset_index(drop=True))
 
@@ -167,7 +212,6 @@ def test_missing_recordings_or_cycle_labels_are_named(mini_cohort, tmp_path):
     roles = resolve_roles(mini_cohort["index"]["subject"])
     kw = dict(
         interim_root=mini_cohort["interim_root"],
-        raw_root=mini_cohort["root"],
         roles=roles,
         rate_hz=5.0,
         transition_window_s=2.0,
@@ -190,7 +234,7 @@ def test_fine_tuning_path_runs_on_training_frames_only(frame_table, monkeypatch)
         return real(backbone, head, images, labels, **kw)
 
     monkeypatch.setattr(study, "fine_tune", spy)
-    res = run_study(
+    res = train_and_evaluate(
         frames, folders, _params(n_seeds=1, finetune_epochs=1, finetune_batch_size=64, head_epochs=5), cache_dir=None
     )
     assert seen == [int(training_mask(frames).sum())] * len(MODELS)

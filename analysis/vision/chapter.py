@@ -1,0 +1,269 @@
+"""Chapter 6 end to end: :func:`run` (parameters -> :class:`VisionResult`).
+
+:func:`run` reads the interim terrain cohort's index, Chapter 5's cycle labels
+(``data/processed/gait_cycle_labels.parquet``) and the head-camera recordings
+under ``vision.video_root``, builds the frame table
+(:func:`~analysis.vision.study.build_frame_table`), trains and evaluates both
+arms (:func:`~analysis.vision.study.train_and_evaluate`) and returns a
+:class:`VisionResult`: :meth:`~VisionResult.metrics` is
+``results/ch6/metrics.json``'s mapping, :meth:`~VisionResult.figures` the
+chapter's figures. Nothing is written but the content-keyed feature cache.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+import pandas as pd
+
+from .. import chapters, paths
+from ..io.interim import InterimDataset
+from ..modes.labels import read_cycle_labels
+from . import plots
+from .labels import MANUAL
+from .study import (
+    MODELS,
+    ROLE,
+    ROLES,
+    ArmResults,
+    build_frame_table,
+    check_roles_against_labels,
+    decode_frames,
+    example_rows,
+    resolve_roles,
+    train_and_evaluate,
+)
+
+if TYPE_CHECKING:
+    import torch
+    from matplotlib.figure import Figure
+
+    from .params import VisionParams
+
+__all__ = ["FIGURE_NAMES", "VisionResult", "run"]
+
+#: The chapter's figures, as named under ``figures/ch6/``.
+FIGURE_NAMES: tuple[str, ...] = (
+    "accuracy_over_seeds",
+    "confusion_test_subject",
+    "confusion_new_building",
+    "predicted_vs_actual_modes",
+    "lead_time_per_transition",
+    "example_frames",
+)
+
+
+@dataclass
+class VisionResult(ArmResults, chapters.ChapterResult):
+    """Everything one run of the chapter produced (see :func:`run`).
+
+    Attributes
+    ----------
+    classes, architecture, weights, roles, per_seed, predictions, lead_tables, summaries, stats, frames, \
+n_train_frames, label_agreement
+        As in :class:`~analysis.vision.study.ArmResults`.
+    data_source
+        The terrain cohort's data source (``analysis.io.constants.DATA_SOURCES``).
+    folders
+        Trial key -> its Pupil recording folder (for decoding frames).
+    params
+        The validated ``vision`` parameters of the run.
+    """
+
+    chapter: ClassVar[chapters.Chapter] = chapters.chapter("vision")
+
+    data_source: str = ""
+    folders: dict[str, Path] = field(default_factory=dict)
+    params: VisionParams | None = None
+
+    @classmethod
+    def from_arms(cls, arms: ArmResults, **extra: Any) -> VisionResult:
+        """The chapter's result from the training step's output and ``data_source``, ``folders``, ``params``."""
+        return cls(**{f.name: getattr(arms, f.name) for f in fields(ArmResults)}, **extra)
+
+    def metrics(self) -> dict[str, Any]:
+        """The numbers ``results/ch6/metrics.json`` holds (means over seeds; per-transition values of the first seed)."""
+        ps = self.per_seed.groupby("model")
+        mean = lambda col: {m: float(ps[col].mean()[m]) for m in MODELS}  # noqa: E731
+        sd = lambda col: {m: float(ps[col].std(ddof=1)[m]) if ps[col].count()[m] > 1 else float("nan") for m in MODELS}  # noqa: E731
+        lead = {}
+        for m in MODELS:
+            tab = self.lead_tables[m]
+            lead[m] = {
+                "mean": float(ps["lead_time_mean_s"].mean()[m]),
+                "sd_over_seeds": sd("lead_time_mean_s")[m],
+                "per_transition": [
+                    {
+                        "transition": int(r.transition),
+                        "time_s": float(r.time_s),
+                        "from": r.from_mode,
+                        "to": r.to_mode,
+                        "lead_s": None if r.missed else float(r.lead_s),
+                        "missed": bool(r.missed),
+                        "clipped": bool(r.clipped),
+                    }
+                    for r in tab.itertuples()
+                ],
+            }
+        return {
+            "overall_accuracy": mean("overall_accuracy"),
+            "overall_accuracy_sd": sd("overall_accuracy"),
+            "steady_state_accuracy": mean("steady_state_accuracy"),
+            "steady_state_accuracy_sd": sd("steady_state_accuracy"),
+            "lead_time_s": lead,
+            "missed_transitions": mean("missed_transitions"),
+            "spurious_switches": mean("spurious_switches"),
+            "n_transitions": int(self.per_seed["n_transitions"].iloc[0]),
+            "new_building_accuracy": mean("new_building_accuracy"),
+            "new_building_steady_state_accuracy": mean("new_building_steady_state_accuracy"),
+            "per_class_recall": {m: self.summaries[m]["test_overall"]["per_class"] for m in MODELS},
+            "confusion_test": {
+                m: self.summaries[m]["test_overall"]["confusion"].to_dict(orient="index") for m in MODELS
+            },
+            "per_seed": self.per_seed.to_dict(orient="records"),
+            "statistics": self.stats,
+            "backbone": self.architecture,
+            "weights": self.weights,
+            "classes": self.classes,
+            "subject_roles": self.roles,
+            "n_frames": {r: int((self.frames[ROLE] == r).sum()) for r in ROLES},
+            "n_train_frames": self.n_train_frames,
+            "cycle_label_agreement_train": self.label_agreement,
+            "data_source": self.data_source,
+        }
+
+    @property
+    def figure_data_source(self) -> str:
+        """What every figure names as its data: the data, the backbone and the weights behind it."""
+        return (
+            f"{self.data_source}; {self.architecture}, pretrained arm: {self.weights['pretrained']}; "
+            "baseline: random init"
+        )
+
+    def example_frames(self, n_per_class: int | None = None) -> dict[str, list[tuple[np.ndarray, str, str]]]:
+        """Actual class -> ``(image, actual, predicted)`` of evenly spaced steady-state test frames (first seed).
+
+        ``n_per_class`` defaults to the parameters' ``example_frames``; the frames are decoded at their
+        ``sample_rate_hz``.
+        """
+        if self.params is None:
+            raise ValueError("example frames need the run's parameters (sample_rate_hz): this result carries none")
+        n = self.params.example_frames if n_per_class is None else n_per_class
+        examples = example_rows(self.predictions, self.classes, n)
+        images = decode_frames(examples, self.folders, self.params.sample_rate_hz)
+        by_class: dict[str, list[tuple[np.ndarray, str, str]]] = {}
+        for img, (_, row) in zip(images, examples.iterrows(), strict=True):
+            by_class.setdefault(row[MANUAL], []).append((img, row[MANUAL], row["predicted"]))
+        return by_class
+
+    def figure(self, name: str) -> Figure:
+        """Build the figure ``name`` (one of :data:`FIGURE_NAMES`)."""
+        builders: dict[str, Callable[[], Figure]] = {
+            "accuracy_over_seeds": lambda: plots.plot_accuracy_over_seeds(self.per_seed),
+            "confusion_test_subject": lambda: plots.plot_confusions(self, role="test"),
+            "confusion_new_building": lambda: plots.plot_confusions(self, role="new_building"),
+            "predicted_vs_actual_modes": lambda: plots.plot_timelines(self),
+            "lead_time_per_transition": lambda: plots.plot_lead_times(self),
+            "example_frames": lambda: plots.plot_example_frames(self, self.example_frames()),
+        }
+        if name not in builders:
+            raise KeyError(f"no figure {name!r}; figures: {list(FIGURE_NAMES)}")
+        return builders[name]()
+
+    def figures(self) -> dict[str, Figure]:
+        """Every figure of the chapter by name (built now)."""
+        return {name: self.figure(name) for name in FIGURE_NAMES}
+
+    def accuracy_table(self) -> pd.DataFrame:
+        """Accuracies (%) per arm: test subject overall and steady state, new building overall and steady state."""
+        m = self.metrics()
+        return pd.DataFrame(
+            {
+                "overall accuracy (%)": {a: 100 * m["overall_accuracy"][a] for a in MODELS},
+                "steady-state accuracy (%)": {a: 100 * m["steady_state_accuracy"][a] for a in MODELS},
+                "new building, overall (%)": {a: 100 * m["new_building_accuracy"][a] for a in MODELS},
+                "new building, steady state (%)": {a: 100 * m["new_building_steady_state_accuracy"][a] for a in MODELS},
+            }
+        )
+
+    def lead_table(self) -> pd.DataFrame:
+        """Table 6.2: every transition of the test subject with both arms' lead times (first seed)."""
+        pre, rnd = self.lead_tables["pretrained"], self.lead_tables["random_init"]
+        return pd.DataFrame(
+            {
+                "transition": plots.transition_letters(len(pre)),
+                "time (s)": pre["time_s"].round(2),
+                "from": pre["from_mode"],
+                "to": pre["to_mode"],
+                "lead, random init (s)": rnd["lead_s"].round(2),
+                "lead, transfer learning (s)": pre["lead_s"].round(2),
+            }
+        )
+
+
+def run(
+    params: VisionParams,
+    *,
+    progress: bool | None = None,
+    interim_root: str | os.PathLike | None = None,
+    labels_path: str | os.PathLike | None = None,
+    video_root: str | os.PathLike | None = None,
+    cache_dir: str | os.PathLike | None = None,
+    device: str | torch.device | None = None,
+) -> VisionResult:
+    """Run the chapter with the validated ``vision`` parameters.
+
+    Parameters
+    ----------
+    params
+        The validated ``vision`` section (``analysis.params.validate_section("vision", ...)``).
+    progress
+        Show progress bars (default: ``params.progress``).
+    interim_root
+        The interim data folder (default :data:`analysis.paths.INTERIM_DIR`); ``params.source`` names the cohort.
+    labels_path
+        Chapter 5's cycle labels (default :data:`analysis.paths.GAIT_CYCLE_LABELS_FILE`).
+    video_root
+        The head-camera recordings (default ``params.video_root``, relative to :data:`analysis.paths.OUTPUT_ROOT`).
+    cache_dir
+        Where frozen features are cached when ``params.cache_features`` (default
+        ``data/processed/vision_features``; the file names are content keys).
+    device
+        Torch device (default: CPU).
+
+    Raises
+    ------
+    RuntimeError
+        When the source mixes data sources.
+    ValueError
+        When the cycle labels' ``split`` disagrees with the subject roles, or no training frame is left.
+    """
+    P = params
+    progress = P.progress if progress is None else progress
+    interim_root = Path(interim_root) if interim_root is not None else paths.INTERIM_DIR
+    index = InterimDataset(interim_root, sources=[P.source]).index
+    data_sources = sorted(index["data_source"].unique())
+    if len(data_sources) != 1:
+        raise RuntimeError(f"source {P.source} mixes data sources {data_sources}")
+    cycle_labels = read_cycle_labels(labels_path if labels_path is not None else paths.GAIT_CYCLE_LABELS_FILE)
+    roles = resolve_roles(index["subject"].astype(str), P.test_subject, P.new_building_subject)
+    check_roles_against_labels(roles, cycle_labels)
+    frames, folders = build_frame_table(
+        index,
+        cycle_labels,
+        interim_root=interim_root,
+        video_root=Path(video_root) if video_root is not None else paths.OUTPUT_ROOT / P.video_root,
+        roles=roles,
+        rate_hz=P.sample_rate_hz,
+        transition_window_s=P.transition_window_s,
+        progress=progress,
+    )
+    if P.cache_features:
+        cache_dir = Path(cache_dir) if cache_dir is not None else paths.PROCESSED_DIR / "vision_features"
+    arms = train_and_evaluate(frames, folders, P, cache_dir=cache_dir, device=device, progress=progress)
+    return VisionResult.from_arms(arms, data_source=str(data_sources[0]), folders=folders, params=P)
