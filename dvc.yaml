@@ -32,6 +32,7 @@ stages:
       - analysis/io/lab.py
       - analysis/io/lab_layout.py
       - analysis/io/lab_writer.py
+      - analysis/io/labels.py
       - analysis/io/mvnx.py
       - analysis/io/mvnx_format.py
       - analysis/io/mvnx_writer.py
@@ -50,6 +51,7 @@ stages:
       - analysis/synth/classroom.py
       - analysis/synth/cohort.py
       - analysis/synth/course.py
+      - analysis/synth/course_layout.py
       - analysis/synth/data
       - analysis/synth/gait_curves.py
       - analysis/synth/generator.py
@@ -85,6 +87,7 @@ stages:
         - analysis/io/acclaim.py
         - analysis/io/bvh.py
         - analysis/io/constants.py
+        - analysis/io/course.py
         - analysis/io/dataset.py
         - analysis/io/errors.py
         - analysis/io/ingest.py
@@ -100,6 +103,7 @@ stages:
         - analysis/io/mvnx_format.py
         - analysis/io/mvnx_writer.py
         - analysis/io/params.py
+        - analysis/io/poses.py
         - analysis/io/public_mocap.py
         - analysis/io/skeletons.py
         - analysis/io/trial.py
@@ -123,8 +127,7 @@ stages:
     deps:
       - notebooks/01_data.ipynb
       - data/interim
-      - data/raw/synthetic/course
-      - data/raw/synthetic/terrain
+      - data/raw/synthetic/terrain/pupil
       - analysis/__init__.py
       - analysis/atomic.py
       - analysis/gait.py
@@ -186,6 +189,7 @@ stages:
       - notebooks/00_methods_statistics.ipynb
       - analysis/__init__.py
       - analysis/atomic.py
+      - analysis/chapters.py
       - analysis/methods
       - analysis/params.py
       - analysis/params_base.py
@@ -218,7 +222,7 @@ stages:
       mv reports/.03_localization.tmp.ipynb reports/03_localization.ipynb
     deps:
       - notebooks/03_localization.ipynb
-      - data/raw/synthetic/course
+      - data/interim/synthetic_course
       - analysis/__init__.py
       - analysis/atomic.py
       - analysis/chapters.py
@@ -267,7 +271,6 @@ stages:
       - notebooks/04_coordinated_movement.ipynb
       - data/interim/synthetic_coordination_hd
       - data/interim/public_mocap
-      - data/raw/synthetic/coordination/hd
       - analysis/__init__.py
       - analysis/allocator.py
       - analysis/atomic.py
@@ -315,7 +318,6 @@ stages:
       - notebooks/05_unsupervised_modes.ipynb
       - data/interim/synthetic_terrain
       - data/interim/public_mocap
-      - data/raw/synthetic/terrain/lab
       - analysis/__init__.py
       - analysis/atomic.py
       - analysis/chapters.py
@@ -332,6 +334,7 @@ stages:
       - analysis/params_base.py
       - analysis/paths.py
       - analysis/plotting.py
+      - analysis/reference
       - analysis/reporting.py
       - analysis/stats.py
       - environment.lock
@@ -364,7 +367,6 @@ stages:
       - notebooks/06_vision.ipynb
       - data/interim/synthetic_terrain
       - data/raw/synthetic/terrain/pupil
-      - data/raw/synthetic/terrain/lab
       - data/processed/gait_cycle_labels.parquet
       - analysis/__init__.py
       - analysis/atomic.py
@@ -392,6 +394,7 @@ stages:
       - analysis/params_base.py
       - analysis/paths.py
       - analysis/plotting.py
+      - analysis/reference
       - analysis/reporting.py
       - analysis/stats.py
       - analysis/vision

@@ -131,19 +131,15 @@ class StageSpec:
 
 #: Chapter slug -> data the stage reads (besides its notebook).
 CHAPTER_DATA_DEPS: dict[str, tuple[str, ...]] = {
-    "data": ("data/interim", "data/raw/synthetic/course", "data/raw/synthetic/terrain"),
+    # the data overview reads every ingested source, and the head-camera videos (raw video is not ingested)
+    "data": ("data/interim", "data/raw/synthetic/terrain/pupil"),
     "methods": (),
-    "localization": ("data/raw/synthetic/course",),
-    "coordination": (
-        "data/interim/synthetic_coordination_hd",
-        "data/interim/public_mocap",
-        "data/raw/synthetic/coordination/hd",
-    ),
-    "modes": ("data/interim/synthetic_terrain", "data/interim/public_mocap", "data/raw/synthetic/terrain/lab"),
+    "localization": ("data/interim/synthetic_course",),
+    "coordination": ("data/interim/synthetic_coordination_hd", "data/interim/public_mocap"),
+    "modes": ("data/interim/synthetic_terrain", "data/interim/public_mocap"),
     "vision": (
         "data/interim/synthetic_terrain",
         "data/raw/synthetic/terrain/pupil",
-        "data/raw/synthetic/terrain/lab",
         "data/processed/gait_cycle_labels.parquet",
     ),
     "realtime": (

@@ -349,12 +349,3 @@ def example_studies(
         ttest = stats.paired_ttest(base, other, alpha=alpha)
         out.append({"true_diff": float(mu), "tost": tost, "ttest": ttest})
     return out
-
-
-def __getattr__(name: str) -> Any:
-    # the chapter's entry point (``run``) lives in .chapter, which imports this module: loaded on first use
-    if name in ("run", "MethodsResult"):
-        from . import chapter
-
-        return getattr(chapter, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
