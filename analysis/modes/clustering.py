@@ -173,6 +173,8 @@ class ClusterScan:
         The HAC linkage matrix (scipy format), when HAC ran.
     medoids_
         ``K -> indices`` of the k-medoids, when k-medoids ran.
+    n_
+        Number of cycles clustered (rows of ``X``).
     """
 
     def __init__(
