@@ -3,8 +3,8 @@
 Key points are the published values the patterns are calibrated to (see
 docs/synthetic_patterns.md); each range is tolerant but excludes the value a
 wrong waveform (wrong joint, wrong timing, wrong sign) would give. The
-``realdata`` test compares walking and running with real public mocap and is
-skipped, with the reason shown, when ../shared/data is absent.
+``realdata`` test compares walking and running with the real public mocap that ships in
+data/external/public_mocap (it always runs).
 """
 
 from __future__ import annotations
