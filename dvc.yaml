@@ -130,9 +130,11 @@ stages:
       - data/raw/synthetic/terrain/pupil
       - analysis/__init__.py
       - analysis/atomic.py
+      - analysis/chapters.py
       - analysis/gait.py
       - analysis/io/__init__.py
       - analysis/io/constants.py
+      - analysis/io/course.py
       - analysis/io/dataset.py
       - analysis/io/errors.py
       - analysis/io/interim.py

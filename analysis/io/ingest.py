@@ -273,7 +273,7 @@ def main(argv: list[str] | None = None) -> int:
             on_error=p.on_error,
             gap_factor=p.gap_factor,
         )
-        n_ok = int((table["status"] == "ok").sum()) if len(table) else 0
+        n_ok = int((table["status"] == "ok").sum()) if "status" in table.columns else len(table)
         print(f"{name}: {n_ok} of {len(table)} trials ingested into {paths.relative_to_root(out_root / name)}")
     return 0
 

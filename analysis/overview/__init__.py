@@ -2,13 +2,17 @@
 
 Works on the ingest stage's output: the per-source ``index.csv`` (identity and
 QC numbers of every trial) and the interim parquet files, read lazily through
-:class:`analysis.io.interim.InterimDataset`.
+:class:`analysis.io.interim.InterimDataset`. The notebook's entry point is
+:func:`analysis.overview.chapter.run` (``run(params) -> DataResult``), also
+importable as ``analysis.overview.run``.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -271,31 +275,28 @@ def plot_activity_overview(ac: ActivityCycles, *, ncols: int = 3):
     return fig
 
 
-# ----------------------------------------------------------------------------- localisation course (raw streams)
+# ----------------------------------------------------------------------------- localisation course (ingested)
 
 
-def course_errors(
-    course_dir, *, estimate_topic: str = "/tango/pose", truth_topic: str = "/vicon/shank"
-) -> pd.DataFrame:
-    """Localisation error of every course trial, read from its ROS bag through :mod:`analysis.io.poses`.
+def course_errors(course_dir) -> pd.DataFrame:
+    """Localisation error of every trial of an ingested course (``data/interim/<source>``, layout ``course``).
 
-    ``course_dir`` holds ``trials.csv`` (written by the generate stage) and the
-    per-subject folders. The estimate is aligned to the truth with
-    :func:`analysis.io.poses.align_poses`; the error is the 3-D distance.
-    Returns one row per trial: subject, speed, map_laps, trial, rmse_m, mean_m, n.
+    ``course_dir`` holds the ingest's ``index.csv`` and per trial the estimate
+    and the truth on the estimate's aligned timestamps
+    (:func:`analysis.io.course.read_course_trial`: the streams exactly as
+    :func:`analysis.io.poses.align_poses` gave them from the raw bag); the
+    error is the 3-D distance. Returns one row per trial, in the index's order:
+    subject, speed, map_laps, trial, rmse_m, mean_m, n, stem.
     """
     from pathlib import Path
 
-    from ..io.poses import align_poses, read_pose_bag
+    from ..io.course import read_course_index, read_course_trial
 
     course_dir = Path(course_dir)
-    design = pd.read_csv(course_dir / "trials.csv")
     rows = []
-    for r in design.itertuples():
-        bag = next(f for f in str(r.files).split(";") if f.endswith(".bag"))
-        streams = read_pose_bag(course_dir.parent / bag, estimate_topic=estimate_topic, truth_topic=truth_topic)
-        aligned = align_poses(streams.estimate, streams.truth)
-        d = aligned.estimate[["x_m", "y_m", "z_m"]].to_numpy() - aligned.truth[["x_m", "y_m", "z_m"]].to_numpy()
+    for r in read_course_index(course_dir).itertuples():
+        frames = read_course_trial(course_dir, r)
+        d = frames.estimate[["x_m", "y_m", "z_m"]].to_numpy() - frames.truth[["x_m", "y_m", "z_m"]].to_numpy()
         err = np.linalg.norm(d, axis=1)
         rows.append(
             {
@@ -306,7 +307,7 @@ def course_errors(
                 "rmse_m": float(np.sqrt(np.mean(err**2))),
                 "mean_m": float(err.mean()),
                 "n": int(err.size),
-                "bag": bag,
+                "stem": r.stem,
             }
         )
     return pd.DataFrame(rows)
@@ -382,3 +383,14 @@ def camera_sample_frames(
     for ax in list(axes.flat)[len(picks) :]:
         ax.axis("off")
     return fig
+
+
+#: Lazy re-exports (name -> submodule): the chapter's entry point lives in :mod:`.chapter`, which imports this
+#: module; it is loaded on first use, so that importing a plot from here (Chapter 3 does) does not load the chapter.
+_LAZY = {"run": "chapter", "DataResult": "chapter"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
