@@ -9,8 +9,8 @@ import pytest
 
 from analysis.io.lab import LabDataset
 from analysis.io.mvnx import MvnxDataset, read_mvnx
-from analysis.synth.params import CoordinationCohortParams, TerrainCohortParams
 from analysis.synth import cohort
+from analysis.synth.params import CoordinationCohortParams, TerrainCohortParams
 
 
 def _small_jobs():
