@@ -2,6 +2,7 @@
 #
 #   make reproduce            set up .venv if needed, run the whole pipeline (dvc repro)
 #   make reproduce PROFILE=full   switch params.yaml to another profile, then dvc repro
+#   make check                lint (ruff check), format (ruff format --check), notebooks stripped (nbstripout)
 #   make test                 set up .venv if needed, run unit tests and notebook smoke runs
 #   make smoke                the whole pipeline on the smoke profile
 #   make bench                speed/memory benchmarks
@@ -25,7 +26,7 @@ export PIP_DISABLE_PIP_VERSION_CHECK := 1
 export DVC_NO_ANALYTICS := 1
 export MPLBACKEND := Agg
 
-.PHONY: venv git-filters reproduce smoke test bench lock clean-venv
+.PHONY: venv git-filters reproduce smoke check test bench lock clean-venv
 
 venv: $(STAMP)
 
@@ -64,6 +65,13 @@ endif
 
 smoke:
 	$(MAKE) reproduce PROFILE=smoke
+
+# The quality gates (also in .pre-commit-config.yaml, with the same versions): lint, format, and every
+# committed notebook stripped of outputs and execution counts (cell ids kept).
+check: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/python -m nbstripout --keep-id --verify notebooks/*.ipynb
 
 test: $(STAMP)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)

@@ -546,6 +546,8 @@ summary:
   # (deadline misses: by construction); every other metric was identical.
   nondeterministic:
     ch4.timings_s: wall-clock time of each experiment of the stage (machine load)
+    ch4.default_model.train_seconds: wall-clock training time of the default model (machine load)
+    ch4.search.settings.*.seconds: wall-clock time of each search setting (machine load)
     ch5.timings_s: wall-clock time of each step of the stage (machine load)
     ch5.dtw.*.distance_s: wall-clock time of the distance computation (DTW cost comparison)
     ch5.dtw.*.total_s: wall-clock time of the clustering with each distance (DTW cost comparison)

@@ -1,87 +1,56 @@
-"""Smoke runs of the whole pipeline: every stage's own dvc.yaml command, on the smoke profile, in a temporary folder.
+"""Smoke runs of the pipeline: each dvc.yaml stage, on the smoke profile, in a fresh copy of the project.
 
-The commands are taken from dvc.yaml (so the test exercises exactly what `dvc repro`
-runs), in dvc.yaml's order, with these changes: notebook parameters are resolved
-for the smoke profile (``python -m analysis.params <section> --profile smoke``),
-python-module stages get ``--profile smoke``, and everything is written under a
-temporary output root (``STUDY_OUTPUT_ROOT``) so the pipeline's own outputs are
-never touched. ``../shared`` is linked beside the temporary root so that source
-roots in params.yaml resolve as they do in the project.
+The copy (``tests/smoke_project.py``) holds this working tree's files, committed to
+a git repository of its own, with no sibling ``shared/`` folder and ``profile:
+smoke`` in its ``params.yaml``. Each test runs ``dvc repro <stage>`` there, which
+builds exactly the upstream stages that stage needs, so ``pytest -k modes`` works
+alone, and a session that selects every stage runs the whole pipeline once (DVC
+skips what is already up to date). The stages run their own dvc.yaml commands,
+unchanged; the project's outputs are never touched.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import re
-import subprocess
-import sys
-from pathlib import Path
 
 import nbformat
 import pytest
 
-from analysis.paths import PROJECT_ROOT, SHARED_DATA_DIR
-from tests.pipeline_spec import PARAMS_CALL, load_dvc
+from tests.pipeline_spec import load_dvc
+from tests.smoke_project import SmokeProject, smoke_project_at
 
 STAGES = load_dvc()[1]
-SMOKE_TIMEOUT_S = 1200
 
 
-@pytest.fixture(scope="module")
-def smoke_root(tmp_path_factory):
-    base = tmp_path_factory.mktemp("smoke")
-    root = base / "work"
-    root.mkdir()
-    (root / "notebooks").symlink_to(PROJECT_ROOT / "notebooks", target_is_directory=True)
-    if SHARED_DATA_DIR.parent.is_dir():
-        (base / "shared").symlink_to(SHARED_DATA_DIR.parent, target_is_directory=True)
-    return root
-
-
-def _smoke_command(cmd: str) -> str:
-    if "papermill" in cmd:
-        return PARAMS_CALL.sub(lambda m: f"$(python -m analysis.params {m.group(1)} --profile smoke)", cmd)
-    return re.sub(r"(python -m analysis\.[\w.]+(?: [\w@-]+)*)", r"\1 --profile smoke", cmd, count=1)
+@pytest.fixture(scope="session")
+def smoke_project(tmp_path_factory) -> SmokeProject:
+    """The session's fresh copy of the project on the smoke profile (stages built on request)."""
+    return smoke_project_at(tmp_path_factory, "smoke/project")
 
 
 @pytest.mark.notebook
 @pytest.mark.parametrize("stage", STAGES.values(), ids=lambda s: s.name)
-def test_stage_runs_on_the_smoke_profile(stage, smoke_root):
-    if any(d.startswith("../shared") for d in stage.deps) and not SHARED_DATA_DIR.is_dir():
-        pytest.skip(f"stage {stage.name} reads ../shared, which is absent here")
-    env = dict(
-        os.environ,
-        STUDY_OUTPUT_ROOT=str(smoke_root),
-        MPLBACKEND="Agg",
-        PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
-    )
-    proc = subprocess.run(
-        ["bash", "-c", f"set -o pipefail; {_smoke_command(stage.cmd)}"],
-        cwd=smoke_root,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=SMOKE_TIMEOUT_S,
-    )
-    assert proc.returncode == 0, f"stage {stage.name} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-6000:]}"
+def test_stage_runs_on_the_smoke_profile(stage, smoke_project):
+    smoke_project.repro(stage.name)
+    root = smoke_project.root
 
     for out in stage.all_outputs:
-        p = smoke_root / out
+        p = root / out
         assert p.exists(), f"stage {stage.name} did not write {out}"
         if p.is_dir():
             assert any(p.rglob("*")), f"{out} is empty"
             if out.startswith("figures/"):
                 assert any(p.rglob("*.png")), f"{out} has no figure"
-    assert not list((smoke_root / "reports").glob(".*")) if (smoke_root / "reports").exists() else True
+    if (root / "reports").exists():
+        assert not list((root / "reports").glob(".*")), "a half-run notebook was left in reports/"
 
     for m in stage.metrics:
-        metrics = json.loads((smoke_root / m).read_text())
+        metrics = json.loads((root / m).read_text())
         assert metrics["profile"] == "smoke" and metrics["data_source"] and metrics["metrics"]
 
     executed_outs = [o for o in stage.outs if o.endswith(".ipynb")]
     if executed_outs:
-        executed = nbformat.read(smoke_root / executed_outs[0], as_version=4)
+        executed = nbformat.read(root / executed_outs[0], as_version=4)
         injected = [c for c in executed.cells if "injected-parameters" in c.metadata.get("tags", [])]
         assert len(injected) == 1 and 'profile = "smoke"' in injected[0].source, (
             "the executed notebook records its parameters"
