@@ -197,3 +197,36 @@ def test_quality_gates_run_before_the_tests_with_the_locked_versions():
     assert revs == {"ruff-check": locked["ruff"], "ruff-format": locked["ruff"], "nbstripout": locked["nbstripout"]}
     nbstripout = next(h for repo in hooks for h in repo["hooks"] if h["id"] == "nbstripout")
     assert "--keep-id" in nbstripout["args"]
+
+
+def _dvc_status(project: SmokeProject) -> set[str]:
+    out = project.run(["dvc", "status", "--json"]).stdout.strip()
+    return set(json.loads(out or "{}"))
+
+
+@pytest.mark.notebook
+def test_a_docstring_edit_in_one_schema_reruns_only_that_stage(smoke_project):
+    """For real, with ``dvc status`` in the copy: after the whole smoke pipeline, editing one section's schema
+    module marks exactly the stage(s) that read that section as changed (``ingest`` is one stage per source,
+    ``synth`` is read by ``generate``)."""
+    from analysis.params import REGISTRY
+
+    smoke_project.repro()
+    assert _dvc_status(smoke_project) == set(), "the smoke pipeline is not up to date right after dvc repro"
+    stages = load_dvc()[1]
+    for section, target in REGISTRY.items():
+        module = target.split(":")[0]
+        path = smoke_project.root / (module.replace(".", "/") + ".py")
+        original = path.read_bytes()
+        try:
+            text = original.decode()
+            head, sep, rest = text.partition('"""')
+            body, sep2, tail = rest.partition('"""')
+            path.write_text(f"{head}{sep}{body}\n(docstring edited by a test){sep2}{tail}")
+            changed = _dvc_status(smoke_project)
+        finally:
+            path.write_bytes(original)
+        expected = {name for name, st in stages.items() if section in st.params}
+        assert expected, f"no stage reads section {section!r}"
+        assert changed == expected, f"editing {module} marks {sorted(changed)} as changed, not {sorted(expected)}"
+    assert _dvc_status(smoke_project) == set()
