@@ -15,13 +15,16 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from .. import paths
 from .controller import ControllerConfig, JointLimits, PlantConfig
 
+if TYPE_CHECKING:
+    from .params import RealtimeParams
 
-def controller_config(p: Any, **plant_overrides: float) -> ControllerConfig:
+
+def controller_config(p: RealtimeParams, **plant_overrides: float) -> ControllerConfig:
     """A :class:`ControllerConfig` from validated ``realtime`` parameters (``plant_overrides``: e.g. ``kp_nm_per_rad``)."""
     s = p.safety
     plant = PlantConfig(**{**p.plant.model_dump(), **plant_overrides})
@@ -44,6 +47,6 @@ def with_plant(config: ControllerConfig, **plant_overrides: float) -> Controller
     return dataclasses.replace(config, plant=dataclasses.replace(config.plant, **plant_overrides))
 
 
-def model_path(p: Any) -> Path:
+def model_path(p: RealtimeParams) -> Path:
     """The coordination model file the controller loads (``model_file`` or the Chapter 4 default)."""
     return paths.OUTPUT_ROOT / p.model_file if p.model_file else paths.COORDINATION_MODEL_FILE
