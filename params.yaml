@@ -105,6 +105,11 @@ ingest:
       layout: course
       root: data/raw/synthetic/course
       data_source: synthetic cohort
+      options:                            # how the course's streams are read (analysis.io.course.ingest_course)
+        source: bag                       # bag (ROS1 bags) | csv (the logger's CSV files): same poses
+        estimate_topic: /tango/pose
+        truth_topic: /vicon/shank
+        max_gap_s: 0.1                    # do not interpolate the truth across longer gaps (6 Vicon frames)
     public_mocap:
       layout: public_mocap
       root: data/external/public_mocap
@@ -149,10 +154,6 @@ data:
 # Region classifiers on the course recordings (Tango-like estimate vs Vicon truth), per subject and map.
 localization:
   course_dir: data/interim/synthetic_course   # the ingested course (ingest source synthetic_course)
-  source: bag                             # bag (ROS1 bags) | csv (the logger's CSV files): same poses
-  estimate_topic: /tango/pose
-  truth_topic: /vicon/shank
-  max_gap_s: 0.1                          # do not interpolate the truth across longer gaps (6 Vicon frames)
   subjects: null                          # all subjects
   truth_use_z: false                      # true regions from Vicon X, Y (the device swings +/-0.1 m in Z)
   device_height_m: 0.4                    # shank mount height above the floor (dissertation 3.2.1); only with truth_use_z

@@ -36,9 +36,6 @@ if TYPE_CHECKING:
 
 __all__ = ["LocalizationResult", "run"]
 
-#: The stream-reading parameters of the chapter that the ingest applied (checked against the interim index).
-READING_KEYS: tuple[str, ...] = ("source", "estimate_topic", "truth_topic", "max_gap_s")
-
 
 @dataclass
 class LocalizationResult(chapters.ChapterResult):
@@ -193,17 +190,6 @@ def _classifier_factory(params: LocalizationParams, seed_offset: int):
     return make
 
 
-def check_reading(params: LocalizationParams, reading: dict[str, object]) -> None:
-    """Raise ``ValueError`` when the ingest read the streams otherwise than the parameters say."""
-    differ = {k: (getattr(params, k), reading[k]) for k in READING_KEYS if getattr(params, k) != reading[k]}
-    if differ:
-        text = ", ".join(f"{k}: parameters {a!r}, ingest {b!r}" for k, (a, b) in differ.items())
-        raise ValueError(
-            f"{params.course_dir}: the course was ingested with other reading settings ({text}); "
-            "set the ingest source's options to match and rerun the ingest stage"
-        )
-
-
 def run(params: LocalizationParams, *, progress: bool | None = None) -> LocalizationResult:
     """Run Chapter 3 with the validated ``localization`` parameters.
 
@@ -220,7 +206,8 @@ def run(params: LocalizationParams, *, progress: bool | None = None) -> Localiza
     """
     progress = params.progress if progress is None else progress
     course_dir = paths.OUTPUT_ROOT / params.course_dir
-    check_reading(params, course_reading(course_dir))
+    # how the streams were read (bag or CSV, topics, gap limit) is the ingest source's setting, recorded in the index
+    reading = course_reading(course_dir)
     recs = load_course(course_dir, subjects=params.subjects, progress=progress)
     unknown_maps = sorted({r.map for r in recs} - set(MAPS.values()))
     if unknown_maps:
@@ -278,7 +265,7 @@ def run(params: LocalizationParams, *, progress: bool | None = None) -> Localiza
         prepared,
         preds,
         len(folds),
-        source=params.source,
+        source=str(reading["source"]),
         data_source=params.data_source,
         example_map=params.example_map,
         example_speed=params.example_speed,

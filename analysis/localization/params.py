@@ -58,12 +58,6 @@ class LocalizationParams(Section):
     course_dir
         The ingested course (``data/interim/<source>``, written by the ingest stage from a source of
         layout ``course``); relative to the output root.
-    source
-        Read the ROS bags (``bag``) or the logger CSVs (``csv``).
-    estimate_topic, truth_topic
-        Bag topics of the Tango estimate and the Vicon truth.
-    max_gap_s
-        Truth gaps wider than this are not interpolated across.
     subjects
         Subjects to analyse (null: all).
     truth_use_z, device_height_m, z_tol_m
@@ -100,10 +94,6 @@ class LocalizationParams(Section):
     """
 
     course_dir: str = Field(min_length=1)
-    source: Literal["bag", "csv"] = "bag"
-    estimate_topic: str = "/tango/pose"
-    truth_topic: str = "/vicon/shank"
-    max_gap_s: float = Field(default=0.1, gt=0)
     subjects: list[str] | None = None
     truth_use_z: bool = False
     device_height_m: float = Field(default=0.4, ge=0)

@@ -45,9 +45,9 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from ..atomic import atomic_open, atomic_path
+from ..atomic import atomic_open
 from ..io.lab import write_lab_trial
-from ..io.labels import LABELS_SUFFIX, labels_path_for, read_labels
+from ..io.labels import FOLDER_LABELS_NAME, LABELS_SUFFIX, labels_path_for, read_labels, write_labels
 from ..io.mvnx import write_mvnx
 from .generator import GeneratedTrial, SubjectProfile, generate, sample_subject
 
@@ -213,14 +213,9 @@ def write_video(gen: GeneratedTrial, folder: Path, video: tuple[float, int, int]
 
 
 def write_truth(truth: pd.DataFrame, path: Path) -> Path:
-    """Ground truth as parquet, atomically."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    table = pa.Table.from_pandas(truth, preserve_index=True)
-    with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd")
-    return path
+    """Ground truth as parquet, atomically: written as a real user's annotation file is
+    (:func:`analysis.io.labels.write_labels`), so the ingest reads both alike."""
+    return write_labels(truth, path)
 
 
 def read_truth(path: str | os.PathLike) -> pd.DataFrame:
@@ -271,7 +266,7 @@ def run_job(job: TrialJob, root: str) -> dict:
         write_lab_trial(raw, root / job.cohort / "lab")
         with atomic_open(folder / "route.json", "w") as f:
             f.write(gen.route.to_json())
-        write_truth(gen.truth, folder / "truth.parquet")
+        write_truth(gen.truth, folder / FOLDER_LABELS_NAME)
         files.append(folder.relative_to(root).as_posix())
     offset = None
     if job.video is not None:

@@ -92,8 +92,9 @@ def test_summaries_skip_tests_without_pairs():
     assert r["test"] == "paired t-test" and r["mean_diff"] == pytest.approx(-1.15)
 
 
-def test_chapter_metrics_have_the_contract_keys(cohort):
-    P = types.SimpleNamespace(
+def _chapter_params(**extra):
+    """The chapter's parameters for the tiny cohort (what the chapter reads of the schema), plus ``extra``."""
+    return types.SimpleNamespace(
         repeats=2,
         seed=1,
         val_fraction=0.3,
@@ -107,7 +108,12 @@ def test_chapter_metrics_have_the_contract_keys(cohort):
         data_percent=[50.0, 100.0],
         baselines=["linear"],
         mlp_hidden=[4],
+        **extra,
     )
+
+
+def test_chapter_metrics_have_the_contract_keys(cohort):
+    P = _chapter_params()
     exp1, _ = chapter.experiment_activity(cohort, P)
     sensors = chapter.experiment_sensors(cohort, P)
     ablation = chapter.experiment_ablation(cohort, P)
@@ -212,20 +218,7 @@ def test_coordination_result_reports_what_run_computed(cohort):
     from analysis.coordination.experiments import fit_default_model
     from analysis.coordination.plots import FIGURE_NAMES
 
-    P = types.SimpleNamespace(
-        repeats=2,
-        seed=1,
-        val_fraction=0.3,
-        eval_input_scaling="per_trial",
-        progress=False,
-        training=types.SimpleNamespace(model_dump=lambda: TRAIN),
-        tost_low_deg=-3.0,
-        tost_high_deg=3.0,
-        alpha=0.05,
-        data_subjects=[1],
-        data_percent=[50.0, 100.0],
-        baselines=["linear"],
-        mlp_hidden=[4],
+    P = _chapter_params(
         figure_seconds=1.0,
         transition_before="walk",
         transition_after="stair_descent",

@@ -63,9 +63,7 @@ def test_ingest_is_byte_stable_and_holds_no_absolute_path(tiny_course, course_in
     assert _hashes(a) == ha
 
 
-def test_course_reading_is_recorded_and_checked(tiny_course, course_ingest, tmp_path):
-    from analysis.localization.chapter import check_reading
-
+def test_course_reading_is_recorded_in_the_index(tiny_course, course_ingest, tmp_path):
     d = course_ingest(tiny_course, tmp_path / "csv", source="csv", max_gap_s=0.2)
     reading = course_reading(d)
     assert reading == {
@@ -74,15 +72,7 @@ def test_course_reading_is_recorded_and_checked(tiny_course, course_ingest, tmp_
         "truth_topic": "/vicon/shank",
         "max_gap_s": 0.2,
     }
-
-    class P:
-        course_dir = "data/interim/x"
-        source, estimate_topic, truth_topic, max_gap_s = "bag", "/tango/pose", "/vicon/shank", 0.2
-
-    with pytest.raises(ValueError, match="source: parameters 'bag', ingest 'csv'"):
-        check_reading(P, reading)
-    P.source = "csv"
-    check_reading(P, reading)
+    assert course_reading(course_ingest(tiny_course, tmp_path / "bag"))["source"] == "bag"
 
 
 def test_run_reports_the_notebook_metrics_without_dissertation_values(tiny_interim):
