@@ -53,6 +53,9 @@ __all__ = [
     "rm_anova_twoway",
     "tukey_hsd",
     "pairwise_paired",
+    "holm_adjust",
+    "adjust_family",
+    "subject_means",
     "results_table",
     "to_markdown",
 ]
@@ -433,6 +436,87 @@ def pairwise_paired(data: pd.DataFrame, dv: str, within: str, subject: str, padj
     method = {"bonf": "bonferroni", "none": None}.get(padjust, padjust)
     out["p_adj"] = multipletests(out["p_unc"], method=method)[1] if method else out["p_unc"]
     return out[["A", "B", "mean_diff", "t", "dof", "p_unc", "p_adj", "d_z", "d_av", "n"]]
+
+
+def holm_adjust(p_values: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values (Holm 1979), in the order given.
+
+    Parameters
+    ----------
+    p_values
+        Raw p-values of one family of tests (finite, in [0, 1]).
+
+    Returns
+    -------
+    list of float
+        The adjusted p-values (each >= its raw p-value, at most 1, monotone in
+        the order of the raw ones); reject a hypothesis when its adjusted p is
+        below the family's alpha.
+
+    Examples
+    --------
+    >>> [round(p, 3) for p in holm_adjust([0.01, 0.04, 0.03])]
+    [0.03, 0.06, 0.06]
+    >>> holm_adjust([])
+    []
+    """
+    from statsmodels.stats.multitest import multipletests
+
+    p = np.asarray(list(p_values), dtype=float)
+    if p.size == 0:
+        return []
+    if not np.all(np.isfinite(p)) or np.any((p < 0) | (p > 1)):
+        raise ValueError(f"p-values must be finite and in [0, 1], got {p.tolist()}")
+    return [float(x) for x in multipletests(p, method="holm")[1]]
+
+
+def adjust_family(
+    results: Mapping[str, Mapping[str, Any]], *, family: str, alpha: float = 0.05
+) -> dict[str, dict[str, Any]]:
+    """Holm-adjust one family of test results (the dicts of this module), keeping the raw p-values.
+
+    Each result gains ``p_holm`` (the adjusted ``p``; for TOST the adjusted larger one-sided
+    p-value), ``significant_holm`` (``p_holm < alpha``; for TOST ``equivalent_holm``), ``family``
+    (its name) and ``family_size`` (the number of tests adjusted together). Results that were
+    skipped (``{"skipped": reason}``) are passed through and do not count towards the family.
+
+    Examples
+    --------
+    >>> fam = adjust_family({"a": {"p": 0.01}, "b": {"p": 0.04}, "c": {"skipped": "n < 2"}}, family="toy")
+    >>> fam["a"]["p_holm"], fam["b"]["p_holm"], fam["a"]["family_size"], fam["b"]["significant_holm"]
+    (0.02, 0.04, 2, True)
+    >>> "p_holm" in fam["c"]
+    False
+    """
+    names = [k for k, r in results.items() if "skipped" not in r]
+    adj = holm_adjust([float(results[k]["p"]) for k in names])
+    out: dict[str, dict[str, Any]] = {k: dict(r) for k, r in results.items()}
+    for k, pa in zip(names, adj, strict=True):
+        out[k]["p_holm"] = pa
+        out[k]["equivalent_holm" if "equivalent" in out[k] else "significant_holm"] = bool(pa < alpha)
+        out[k]["family"] = family
+        out[k]["family_size"] = len(names)
+    return out
+
+
+def subject_means(data: pd.DataFrame, dv: str | Sequence[str], by: Sequence[str], subject: str) -> pd.DataFrame:
+    """Average repeated measurements per subject (and per level of ``by``) before a test on subjects.
+
+    Repeats that share a subject are not independent; the unit of analysis of a paired test
+    is the subject, so its repeats are averaged first.
+
+    Examples
+    --------
+    >>> d = pd.DataFrame({"subject": ["A", "A", "B"], "cond": ["x", "x", "x"], "y": [1.0, 3.0, 5.0]})
+    >>> subject_means(d, "y", ["cond"], "subject").to_dict("records")
+    [{'subject': 'A', 'cond': 'x', 'y': 2.0, 'n_repeats': 2}, {'subject': 'B', 'cond': 'x', 'y': 5.0, 'n_repeats': 1}]
+    """
+    dvs = [dv] if isinstance(dv, str) else list(dv)
+    _check_columns(data, subject, *by, *dvs)
+    g = data.groupby([subject, *by], sort=True)
+    out = g[dvs].mean().reset_index()
+    out["n_repeats"] = g.size().to_numpy()
+    return out
 
 
 _STAT_KEYS = ("t", "F")

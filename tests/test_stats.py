@@ -333,3 +333,44 @@ def test_rm_anova_twoway_refuses_repeated_or_missing_cells(rm2_data):
         stats.rm_anova_twoway(pd.concat([rm2_data, rm2_data.iloc[:1]]), "rmse", ["map", "speed"], "subject")
     with pytest.raises(ValueError, match="every cell"):
         stats.rm_anova_twoway(rm2_data.iloc[1:], "rmse", ["map", "speed"], "subject")
+
+
+def test_holm_matches_r_p_adjust():
+    # R: p.adjust(c(0.01, 0.02, 0.03, 0.04, 0.05), "holm") -> 0.05 0.08 0.09 0.09 0.09
+    from analysis.stats import holm_adjust
+
+    got = holm_adjust([0.01, 0.02, 0.03, 0.04, 0.05])
+    assert np.allclose(got, [0.05, 0.08, 0.09, 0.09, 0.09])
+    assert np.allclose(holm_adjust([0.04, 0.01]), [0.04, 0.02])  # order kept
+    with pytest.raises(ValueError, match="p-values"):
+        holm_adjust([0.1, float("nan")])
+
+
+def test_adjust_family_keeps_raw_p_and_takes_the_verdict_from_the_adjusted_one():
+    from analysis.stats import adjust_family
+
+    fam = adjust_family(
+        {"a": {"p": 0.02}, "b": {"p": 0.03}, "tost": {"p": 0.01, "equivalent": True}, "s": {"skipped": "n=1"}},
+        family="toy",
+        alpha=0.05,
+    )
+    assert fam["a"]["p"] == 0.02 and np.isclose(fam["a"]["p_holm"], 0.04) and fam["a"]["significant_holm"]
+    assert np.isclose(fam["b"]["p_holm"], 0.04) and fam["b"]["family_size"] == 3
+    assert fam["tost"]["equivalent_holm"] and "significant_holm" not in fam["tost"]
+    assert fam["s"] == {"skipped": "n=1"}
+
+
+def test_subject_means_average_repeats_per_subject_before_a_test():
+    from analysis.stats import paired_ttest, subject_means
+
+    d = pd.DataFrame(
+        {
+            "subject": ["A", "A", "B", "B", "C", "C"] * 2,
+            "cond": ["x"] * 6 + ["y"] * 6,
+            "v": [1.0, 1.2, 2.0, 2.2, 3.0, 3.1, 1.5, 1.6, 2.4, 2.7, 3.6, 3.8],
+        }
+    )
+    m = subject_means(d, "v", ["cond"], "subject")
+    assert len(m) == 6 and set(m["n_repeats"]) == {2}
+    wide = m.pivot(index="subject", columns="cond", values="v")
+    assert paired_ttest(wide["y"], wide["x"])["dof"] == 2  # three subjects, not six repeats
