@@ -390,7 +390,8 @@ vision:
   balance_classes: true        # inverse-frequency loss weights: flat ground is 80 %+ of the frames (6.4)
   finetune_epochs: 0           # 6.2.4 "optionally unfreeze and fine-tune at a low learning rate": off on the CPU
   finetune_learning_rate: 0.0001  # low, so the pretrained body is not perturbed drastically
-  scratch_learning_rate: 0.01  # the random-initialisation arm trains its whole body from scratch
+  scratch_learning_rate: 0.01  # random-init arm's rate when finetune_epochs > 0 (its whole body is then trained);
+                               # with finetune_epochs: 0 (CPU profiles) its random body stays frozen, only the head trains
   finetune_batch_size: 32
   n_seeds: 3                   # pretrained vs random init, paired by seed
   seed: 20240606
@@ -494,48 +495,9 @@ realtime:
 # The reviewer's report (python -m analysis.summary build): reports/summary.md, reports/index.html.
 # The dissertation's values and the agreement rule of each: analysis/reference/dissertation_values.yaml.
 summary:
-  # id -> why this run differs there (documented known differences). `python -m analysis.summary check`
-  # (the weekly workflow) fails on any other disagreement and on a metric a chapter stopped writing.
-  # Filled in from a default-profile run once the chapters have landed; empty = every rule must hold.
-  allowed_disagreements:
-    # Chapter 3 (notebooks/03_localization.ipynb, "Reading the results")
-    ch3.cnn_beats_instantaneous_rca: the synthetic Tango error is small next to the regions and its map bias is redrawn per trial, so the lookup is already at 97-99% RCA and the CNN has nothing trial-invariant to learn
-    ch3.cnn_max_temporal_error_fast_s: the CNN misses or lags the short 0.28 m single-step region at fast speed (largest delay 0.87 s)
-    ch3.cnn_faster_transition_detection: same cause; the lookup reacts on the first sample inside a region, the windowed CNN a few samples later
-    ch3.no_missed_transitions_map4_map8_comfortable: the CNN misses the single-step region in some laps (the lookup misses none there)
-    # Chapter 4: the default profile trains 10-20 epochs on every 4th window with batch 512 (full: 500 epochs, batch 50,000, 30 repeats)
-    ch4.rmse_flat_knee_deg: knee undertrained on the CPU budget (default profile); the ankle errors agree
-    ch4.rmse_stairs_knee_deg: knee undertrained on the CPU budget (default profile)
-    ch4.rmse_champ_knee_deg: knee undertrained on the CPU budget (default profile)
-    ch4.rmse_within_7deg: the stairs knee RMSE (13 deg) of the undertrained default model
-    ch4.percent_rom_flat_knee: follows the undertrained knee RMSE
-    ch4.percent_rom_stairs_knee: follows the undertrained knee RMSE
-    ch4.percent_rom_flat_ankle: the synthetic ankle's range of motion (29 deg flat) is about half the dissertation's recorded 50 deg, so the same RMSE is a larger share of it
-    ch4.percent_rom_stairs_ankle: the synthetic stairs ankle range (53 deg) is smaller than the dissertation's 78 deg
-    ch4.rom_flat_ankle_deg: the synthetic ankle is calibrated to published gait data (about 25-30 deg sagittal range), not to the dissertation's recordings
-    ch4.rom_stairs_ankle_deg: the synthetic stairs ankle is calibrated to published stair-gait data, not to the dissertation's recordings
-    ch4.pcc_stairs_ankle: synthetic stair cycles are more regular than human ones, so the correlation is higher than the dissertation's
-    ch4.champ_highest_percent_rom_error: with the undertrained default model the flat ankle, not CHAMP, has the largest share of its (small synthetic) range
-    ch4.lower_limb_equivalent_flat: 3 repeats in the default profile; TOST misses equivalence narrowly (p_upper = 0.050, 90% CI -1.1 to 3.0 deg)
-    ch4.sensor_change_below_half_degree: full body vs lower limb differs by 0.96 deg on flat ground with the undertrained default model
-    ch4.half_data_same: with 10 epochs half of each subject's data trains the model clearly less (11.0 vs 7.4 deg); the dissertation trained to convergence
-    ch4.knee_ablation_matters_most_for_champ: the synthetic CHAMP ankle gains almost nothing from the measured knee (0.01 deg), probably because the generator drives both joints from one gait phase
-    ch4.benchtop_predicted_knee_rmse_deg: Chapter 7's HD-input run uses the default (undertrained) Chapter 4 model
-    ch4.benchtop_actuated_knee_rmse_deg: the simulated leg's plant and gains are assumptions, not the bench-top OSL's
-    ch4.benchtop_lag_s: the simulated leg's PD loop (assumed gains) lags more than the dissertation's actuator
-    # Chapter 5
-    ch5.external_accuracy_stair_ascent_percent: 9% of the sampled synthetic stair-ascent cycles fall in another cluster (the notebook's confusion matrix shows which)
-    ch5.knn_test_accuracy_percent: synthetic subjects vary less than people, so the unseen subject is easier (99% vs 94%)
-    # Chapter 6: the CPU profiles train only the head at 96 px on rendered frames (full: fine-tuning at 224 px)
-    ch6.overall_accuracy_pretrained_percent: head-only training at 96 px on the simulated head camera (default profile)
-    ch6.steady_state_accuracy_pretrained_percent: head-only training at 96 px on the simulated head camera (default profile)
-    ch6.overall_accuracy_random_init_percent: the random-init arm is a frozen random network with a trained head on the CPU profiles; the dissertation trained it fully
-    ch6.steady_state_accuracy_random_init_percent: the random-init arm is a frozen random network with a trained head on the CPU profiles
-    ch6.lead_time_pretrained_s: lead time depends on how early the simulated head camera sees the stairs; not calibrated to the real building (1.2 vs 1.8 s)
-    # Chapter 7: the leg is simulated (opensourceleg ActuatorBase subclass); plant and PD gains are assumptions
-    ch7.rmse_actuated_realtime_deg: simulated plant with assumed gains tracks the commands less well than the real OSL
-    ch7.actuated_below_predicted_realtime: the simulated actuator adds its tracking lag to the prediction error; what made the real leg's error lower is not modelled
-    ch7.lag_s: the simulated PD loop's lag at the default stiffness (150 N m/rad); the gain sweep shows it falling with stiffness
+  # The known differences from the dissertation are claims about the data, with a cause and evidence each:
+  # analysis/reference/known_differences.yaml (checked by `python -m analysis.summary check`).
+  reference_results: null       # optional: a reference run's results/ folder, drawn beside this run
   require_all_chapters: false   # the weekly workflow passes --require-all instead
   hide_code: false              # render chapter notebooks with their code
   thumb_width_px: 360

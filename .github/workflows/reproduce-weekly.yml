@@ -1,7 +1,7 @@
 name: reproduce-weekly
 # The whole pipeline on the default profile, every week: publishes reports/ (the HTML report, the
 # summary table, the executed notebooks), figures/ and results/ as an artifact, then fails loudly when
-# any reported value leaves its agreed range (python -m analysis.summary check), so drift is caught.
+# a finding differs without a checked known difference, or a known difference no longer holds (python -m analysis.summary check), so drift is caught.
 on:
   schedule:
     - cron: "17 3 * * 1"   # Mondays 03:17 UTC
@@ -31,5 +31,5 @@ jobs:
             reports/
             figures/
             results/
-      - name: every value within its agreed range (fails on drift)
+      - name: the reproduction ledger holds (fails on drift)
         run: .venv/bin/python -m analysis.summary check --require-all

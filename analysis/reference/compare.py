@@ -8,10 +8,10 @@ metrics the chapter has just computed. No dissertation value is typed anywhere e
 
 Examples
 --------
->>> table = comparison_table("ch5", {"chosen_k": 3}, profile="default")
->>> row = table.set_index("id").loc["ch5.chosen_k"]
+>>> table = comparison_table("ch5", {"r_ratio": {"hac": {"2": 1.0, "3": 2.0, "4": 1.5}}}, profile="default")
+>>> row = table.set_index("id").loc["ch5.r_ratio_peak_k"]
 >>> (row["dissertation"], row["this run"], row["agrees"])
-('3 clusters', '3', 'yes')
+('3 clusters', 'hac: 3', 'yes')
 >>> list(table.columns)
 ['id', 'quantity', 'where', 'dissertation', 'this run', 'agrees', 'rule']
 """

@@ -12,7 +12,13 @@
 #   unit      unit of value
 #   where     section, and table or figure
 #   quote     verbatim text (whitespace and line-break hyphens aside) containing the value
+#   kind      finding (a result of the methods: counted), calibration (a property of the data the synthetic
+#             cohort was built to match: never counted), by_construction (true because of how the data were
+#             generated: shown, not counted) or info (not judged); see analysis/summary/ledger.py
+#   basis     for calibration and by_construction: the generator code or test that builds the value in
 #   note      optional remark on the source (inconsistencies, OCR)
+#   derived   optional: the value computed from numbers the text gives ("17.62 - 5.62"); `quote` and
+#             `also_quote` then carry the terms
 #   metric    where this run's value is read: results/<chapter>/metrics.json and a path in its
 #             "metrics" mapping (dots between keys; `*` = every key; `{a,b}` = these keys; `#0` = the
 #             first entry of a list or mapping); `path` may list alternatives (the first found is used);
@@ -31,6 +37,8 @@ values:
   # ---------------------------------------------------------------- Chapter 3: visual localisation
   - id: ch3.localization_rmse_map8_fast_m
     chapter: 3
+    kind: calibration
+    basis: "The course's Tango error model (analysis/synth/course.py, TangoErrorModel) sets the 8-lap error level from published visual-inertial figures and scales it by speed (speed_exponent, a judgement from Chapter 3's reported levels): the error level is an input of the cohort."
     quantity: Localisation error (RMSE), 8-lap map, fast speed, mean over trials
     value: 0.11
     unit: m
@@ -41,6 +49,8 @@ values:
 
   - id: ch3.localization_map1_worse_than_map4
     chapter: 3
+    kind: by_construction
+    basis: "TangoErrorModel (analysis/synth/course.py) multiplies the drift, map bias and relocalisation residual of a 1-lap map by map_factor 2.2 against 1.08 for 4 laps: the ordering is an input of the cohort."
     quantity: Localisation error larger with the 1-lap map than the 4-lap map (each speed)
     value: "MAP1 > MAP4"
     unit: ""
@@ -52,6 +62,7 @@ values:
 
   - id: ch3.cnn_rca_percent
     chapter: 3
+    kind: finding
     quantity: Region classification accuracy, time-history (1D CNN) classifier, 4- and 8-lap maps
     value: 96
     unit: "%"
@@ -62,6 +73,7 @@ values:
 
   - id: ch3.cnn_beats_instantaneous_rca
     chapter: 3
+    kind: finding
     quantity: Time-history classifier more accurate than the instantaneous one (every map and speed)
     value: "CNN > instantaneous"
     unit: ""
@@ -72,6 +84,7 @@ values:
 
   - id: ch3.cnn_max_temporal_error_fast_s
     chapter: 3
+    kind: finding
     quantity: Maximum transition temporal error, time-history classifier, fast speed (all maps)
     value: 0.11
     unit: s
@@ -82,6 +95,7 @@ values:
 
   - id: ch3.cnn_faster_transition_detection
     chapter: 3
+    kind: finding
     quantity: Time-history classifier detects transitions sooner (mean temporal error, every map and speed)
     value: "CNN < instantaneous"
     unit: ""
@@ -92,6 +106,7 @@ values:
 
   - id: ch3.no_missed_transitions_map4_map8_comfortable
     chapter: 3
+    kind: finding
     quantity: Missed transitions with 4- and 8-lap maps at comfortable speed, both classifiers
     value: 0
     unit: transitions
@@ -104,6 +119,7 @@ values:
   # Table 4.2: Pearson correlation (mean, SD over repeats)
   - id: ch4.pcc_flat_ankle
     chapter: 4
+    kind: finding
     quantity: Pearson correlation, ankle, flat ground
     value: 0.8751
     sd: 0.0162
@@ -114,6 +130,7 @@ values:
     rule: &pcc_rule {kind: within_abs, tolerance: 0.05, why: "0.05: the spread of Table 4.2 between activities"}
   - id: ch4.pcc_flat_knee
     chapter: 4
+    kind: finding
     quantity: Pearson correlation, knee, flat ground
     value: 0.9743
     sd: 0.0049
@@ -124,6 +141,7 @@ values:
     rule: *pcc_rule
   - id: ch4.pcc_stairs_ankle
     chapter: 4
+    kind: finding
     quantity: Pearson correlation, ankle, stairs
     value: 0.8951
     sd: 0.0058
@@ -134,6 +152,7 @@ values:
     rule: *pcc_rule
   - id: ch4.pcc_stairs_knee
     chapter: 4
+    kind: finding
     quantity: Pearson correlation, knee, stairs
     value: 0.9598
     sd: 0.0022
@@ -144,6 +163,7 @@ values:
     rule: *pcc_rule
   - id: ch4.pcc_champ_ankle
     chapter: 4
+    kind: finding
     quantity: Pearson correlation, ankle, CHAMP
     value: 0.8318
     sd: 0.0145
@@ -154,6 +174,7 @@ values:
     rule: *pcc_rule
   - id: ch4.pcc_champ_knee
     chapter: 4
+    kind: finding
     quantity: Pearson correlation, knee, CHAMP
     value: 0.9191
     sd: 0.0102
@@ -166,6 +187,7 @@ values:
   # Table 4.3: RMS error, range of motion, RMS error as % of ROM
   - id: ch4.rmse_flat_ankle_deg
     chapter: 4
+    kind: finding
     quantity: RMS error, ankle, flat ground
     value: 4.99
     unit: deg
@@ -175,6 +197,8 @@ values:
     rule: &rmse_rule {kind: within_abs, tolerance: 3.0, why: "3 deg: the dissertation's equivalence bound (minimal detectable change of sagittal ankle kinematics)"}
   - id: ch4.rom_flat_ankle_deg
     chapter: 4
+    kind: calibration
+    basis: "A property of the recordings, not of the method: the synthetic joint is built from published gait data (docs/synthetic_patterns.md), held at a documented ratio to this table by tests/synth/test_generator.py::test_ranges_of_motion_against_the_dissertations_recordings."
     quantity: Range of motion, ankle, flat ground
     value: 50.31
     unit: deg
@@ -184,6 +208,7 @@ values:
     rule: &rom_rule {kind: within_rel, tolerance: 0.25, why: "25 %: a property of the data; the synthetic cohort is calibrated to published gait ranges, not to this table"}
   - id: ch4.percent_rom_flat_ankle
     chapter: 4
+    kind: finding
     quantity: RMS error as % of range of motion, ankle, flat ground
     value: 9.93
     unit: "%"
@@ -193,6 +218,7 @@ values:
     rule: &pct_rom_rule {kind: within_abs, tolerance: 5.0, why: "5 percentage points: half the dissertation's 'within 10 % of the range of motion'"}
   - id: ch4.rmse_flat_knee_deg
     chapter: 4
+    kind: finding
     quantity: RMS error, knee, flat ground
     value: 3.99
     unit: deg
@@ -202,6 +228,8 @@ values:
     rule: *rmse_rule
   - id: ch4.rom_flat_knee_deg
     chapter: 4
+    kind: calibration
+    basis: "Held by the generator within +/-20 % of Table 4.3 (tests/synth/test_generator.py::test_ranges_of_motion_against_the_dissertations_recordings, analysis/synth/calibration.py): a calibration input, not a result."
     quantity: Range of motion, knee, flat ground
     value: 77.15
     unit: deg
@@ -211,6 +239,7 @@ values:
     rule: *rom_rule
   - id: ch4.percent_rom_flat_knee
     chapter: 4
+    kind: finding
     quantity: RMS error as % of range of motion, knee, flat ground
     value: 5.18
     unit: "%"
@@ -220,6 +249,7 @@ values:
     rule: *pct_rom_rule
   - id: ch4.rmse_stairs_ankle_deg
     chapter: 4
+    kind: finding
     quantity: RMS error, ankle, stairs
     value: 4.41
     unit: deg
@@ -229,6 +259,8 @@ values:
     rule: *rmse_rule
   - id: ch4.rom_stairs_ankle_deg
     chapter: 4
+    kind: calibration
+    basis: "A property of the recordings, not of the method: the synthetic joint is built from published gait data (docs/synthetic_patterns.md), held at a documented ratio to this table by tests/synth/test_generator.py::test_ranges_of_motion_against_the_dissertations_recordings."
     quantity: Range of motion, ankle, stairs
     value: 78.24
     unit: deg
@@ -238,6 +270,7 @@ values:
     rule: *rom_rule
   - id: ch4.percent_rom_stairs_ankle
     chapter: 4
+    kind: finding
     quantity: RMS error as % of range of motion, ankle, stairs
     value: 5.6
     unit: "%"
@@ -247,6 +280,7 @@ values:
     rule: *pct_rom_rule
   - id: ch4.rmse_stairs_knee_deg
     chapter: 4
+    kind: finding
     quantity: RMS error, knee, stairs
     value: 4.16
     unit: deg
@@ -256,6 +290,8 @@ values:
     rule: *rmse_rule
   - id: ch4.rom_stairs_knee_deg
     chapter: 4
+    kind: calibration
+    basis: "Held by the generator within +/-20 % of Table 4.3 (tests/synth/test_generator.py::test_ranges_of_motion_against_the_dissertations_recordings, analysis/synth/calibration.py): a calibration input, not a result."
     quantity: Range of motion, knee, stairs
     value: 99.59
     unit: deg
@@ -265,6 +301,7 @@ values:
     rule: *rom_rule
   - id: ch4.percent_rom_stairs_knee
     chapter: 4
+    kind: finding
     quantity: RMS error as % of range of motion, knee, stairs
     value: 4.19
     unit: "%"
@@ -274,6 +311,7 @@ values:
     rule: *pct_rom_rule
   - id: ch4.rmse_champ_ankle_deg
     chapter: 4
+    kind: finding
     quantity: RMS error, ankle, CHAMP
     value: 6.91
     unit: deg
@@ -283,6 +321,8 @@ values:
     rule: *rmse_rule
   - id: ch4.rom_champ_ankle_deg
     chapter: 4
+    kind: calibration
+    basis: "Held by the generator within +/-20 % of Table 4.3 (tests/synth/test_generator.py::test_ranges_of_motion_against_the_dissertations_recordings, analysis/synth/calibration.py): a calibration input, not a result."
     quantity: Range of motion, ankle, CHAMP
     value: 46.48
     unit: deg
@@ -292,6 +332,7 @@ values:
     rule: *rom_rule
   - id: ch4.percent_rom_champ_ankle
     chapter: 4
+    kind: finding
     quantity: RMS error as % of range of motion, ankle, CHAMP
     value: 14.8
     unit: "%"
@@ -301,6 +342,7 @@ values:
     rule: *pct_rom_rule
   - id: ch4.rmse_champ_knee_deg
     chapter: 4
+    kind: finding
     quantity: RMS error, knee, CHAMP
     value: 6.50
     unit: deg
@@ -310,6 +352,8 @@ values:
     rule: *rmse_rule
   - id: ch4.rom_champ_knee_deg
     chapter: 4
+    kind: calibration
+    basis: "A property of the recordings, not of the method: the synthetic joint is built from published gait data (docs/synthetic_patterns.md), held at a documented ratio to this table by tests/synth/test_generator.py::test_ranges_of_motion_against_the_dissertations_recordings."
     quantity: Range of motion, knee, CHAMP
     value: 70.34
     unit: deg
@@ -319,6 +363,7 @@ values:
     rule: *rom_rule
   - id: ch4.percent_rom_champ_knee
     chapter: 4
+    kind: finding
     quantity: RMS error as % of range of motion, knee, CHAMP
     value: 9.25
     unit: "%"
@@ -330,6 +375,7 @@ values:
   # Section 4.3.1-4.3.3 findings
   - id: ch4.rmse_within_7deg
     chapter: 4
+    kind: finding
     quantity: Largest RMS error over activities and joints
     value: 7
     unit: deg
@@ -339,6 +385,7 @@ values:
     rule: {kind: at_most, why: "the dissertation states an upper bound"}
   - id: ch4.pcc_above_085
     chapter: 4
+    kind: finding
     quantity: Pearson correlation, mean over activities and joints
     value: 0.85
     unit: ""
@@ -348,6 +395,7 @@ values:
     rule: {kind: at_least, why: "'generally > 0.85' (CHAMP ankle was 0.83): read as the mean"}
   - id: ch4.champ_highest_percent_rom_error
     chapter: 4
+    kind: finding
     quantity: CHAMP has the highest RMS error as % of ROM, both joints
     value: "CHAMP > flat, stairs"
     unit: ""
@@ -355,8 +403,19 @@ values:
     quote: "The CHAMP activity had the highest error percent for both joints."
     metric: {chapter: ch4, path: ["percent_rom_error.champ.{ankle,knee}"]}
     rule: {kind: compare, op: ">", other: ["percent_rom_error.flat.{ankle,knee}", "percent_rom_error.stairs.{ankle,knee}"], why: "same ordering"}
+  - id: ch4.champ_rmse_higher_than_flat
+    chapter: 4
+    kind: finding
+    quantity: CHAMP RMS error significantly higher than flat ground (each joint; Holm over the activity family)
+    value: "CHAMP > flat (significant)"
+    unit: ""
+    where: {section: "4.4 Discussion (Performance dependence on activity)", figure: "Figure 4.4"}
+    quote: "showed significantly higher RMS error than flat ground activity"
+    metric: {chapter: ch4, path: ["champ_vs_flat.rmse_deg.*"]}
+    rule: {kind: significant, op: ">", alpha: 0.05, why: "direction and significance as stated; the Holm-adjusted p of the chapter's activity family where the chapter reports one"}
   - id: ch4.effect_size_pcc_activity
     chapter: 4
+    kind: info
     quantity: Effect size of activity complexity on PCC (comparison not specified in the text)
     value: 7.9
     unit: "Cohen's d"
@@ -366,6 +425,7 @@ values:
     rule: {kind: info, why: "comparison not identified in the text"}
   - id: ch4.effect_size_rmse_activity
     chapter: 4
+    kind: info
     quantity: Effect size of activity complexity on RMS error (comparison not specified in the text)
     value: 4.3
     unit: "Cohen's d"
@@ -375,15 +435,17 @@ values:
     rule: {kind: info, why: "comparison not identified in the text"}
   - id: ch4.lower_limb_equivalent_flat
     chapter: 4
-    quantity: Lower-limb inputs equivalent to full body on flat ground (TOST, +/-3 deg)
+    kind: finding
+    quantity: Lower-limb inputs equivalent to full body, ankle on flat ground (TOST, +/-3 deg; the dissertation's test)
     value: "equivalent"
     unit: ""
     where: {section: "4.3.2 Dependence on sensor configuration", figure: "Figure 4.6"}
     quote: "Using only the lower limb sensors for training showed equivalent performance for flat ground activity."
-    metric: {chapter: ch4, path: [sensor_tost.flat]}
+    metric: {chapter: ch4, path: [sensor_tost_by_joint.flat.ankle, sensor_tost.flat]}
     rule: {kind: equivalent, alpha: 0.05, why: "both one-sided tests significant, as in the dissertation"}
   - id: ch4.sensor_change_below_half_degree
     chapter: 4
+    kind: finding
     quantity: Largest change in RMS error from full body to lower limb over activities
     value: 0.5
     unit: deg
@@ -393,15 +455,18 @@ values:
     rule: {kind: at_most, why: "the dissertation states an upper bound"}
   - id: ch4.more_subjects_better
     chapter: 4
+    kind: finding
     quantity: Stair RMS error decreases with more training subjects
     value: "decreasing (p<0.001)"
     unit: ""
     where: {section: "4.3.3 Dependence on data", figure: "Figure 4.7"}
     quote: "Prediction RMS error significantly decreased (p<0.001) with data from more subjects"
-    metric: {chapter: ch4, path: [data_subjects]}
-    rule: {kind: decreasing, why: "error at the most subjects below the error at the fewest (direction; the chapter's own t-tests give the significance)"}
+    note: "Judged as the dissertation states it: a paired test of the stair error with the most against the fewest training subjects, its direction and p < 0.001 (here over held-out subjects, each averaged over its repeats)."
+    metric: {chapter: ch4, path: [data_subjects_trend]}
+    rule: {kind: significant, op: "<", alpha: 0.001, why: "the dissertation's p < 0.001 and direction (error decreases)"}
   - id: ch4.more_subjects_gain_deg
     chapter: 4
+    kind: finding
     quantity: Stair RMS error reduction from 10 to 40 training subjects
     value: 2
     unit: deg
@@ -412,6 +477,7 @@ values:
     profiles: [full]
   - id: ch4.half_data_same
     chapter: 4
+    kind: finding
     quantity: Stair RMS error with 50 % vs 100 % of each subject's data
     value: "about the same"
     unit: ""
@@ -421,6 +487,7 @@ values:
     rule: {kind: close_to_metric, other: data_percent.100, tolerance: 3.0, why: "within the dissertation's 3 deg equivalence bound"}
   - id: ch4.knee_ablation_matters_most_for_champ
     chapter: 4
+    kind: finding
     quantity: Increase in ankle RMS error without the ipsilateral knee larger for CHAMP than flat ground
     value: "CHAMP > flat"
     unit: ""
@@ -430,6 +497,7 @@ values:
     rule: {kind: compare, op: ">", other: [ablation_no_knee.flat], why: "same direction"}
   - id: ch4.benchtop_predicted_knee_rmse_deg
     chapter: 4
+    kind: finding
     quantity: Bench-top test, knee RMS error of the network's predictions (recorded treadmill input)
     value: 5.62
     unit: deg
@@ -439,6 +507,7 @@ values:
     rule: *rmse_rule
   - id: ch4.benchtop_actuated_knee_rmse_deg
     chapter: 4
+    kind: finding
     quantity: Bench-top test, knee RMS error of the actuated trajectory (recorded treadmill input)
     value: 7.38
     unit: deg
@@ -448,6 +517,7 @@ values:
     rule: *rmse_rule
   - id: ch4.benchtop_lag_s
     chapter: 4
+    kind: finding
     quantity: Bench-top test, lag of the leg's response
     value: 0.05
     unit: s
@@ -459,6 +529,7 @@ values:
   # ---------------------------------------------------------------- Chapter 5: unsupervised modes
   - id: ch5.n_cycles
     chapter: 5
+    kind: info
     quantity: Knee gait cycles in the clustered training data
     value: 6766
     unit: cycles
@@ -468,15 +539,18 @@ values:
     rule: {kind: info, why: "a design size: the cohort's size is set per profile"}
   - id: ch5.chosen_k
     chapter: 5
+    kind: info
     quantity: Number of clusters chosen
     value: 3
     unit: clusters
     where: {section: "5.3 Results", figure: "Figure 5.3"}
     quote: "We determined the optimal number of clusters to be K=3"
     metric: {chapter: ch5, path: [chosen_k]}
-    rule: {kind: equals, why: "an integer choice"}
+    rule: {kind: info, why: "the same argmax as ch5.r_ratio_peak_k (shown there, not counted twice)"}
   - id: ch5.r_ratio_peak_k
     chapter: 5
+    kind: by_construction
+    basis: "The synthetic knee cycles come from three terrain families (flat ground, stair ascent, stair descent: analysis/synth/gait_curves.py); three clusters are how the data were generated."
     quantity: K at the R-ratio's peak (each algorithm)
     value: 3
     unit: clusters
@@ -486,6 +560,8 @@ values:
     rule: {kind: argmax_equals, why: "an integer choice, for every algorithm"}
   - id: ch5.silhouette_peak_k
     chapter: 5
+    kind: by_construction
+    basis: "The synthetic knee cycles come from three terrain families (flat ground, stair ascent, stair descent: analysis/synth/gait_curves.py); three clusters are how the data were generated."
     quantity: K at the silhouette score's peak (each algorithm)
     value: 3
     unit: clusters
@@ -495,6 +571,7 @@ values:
     rule: {kind: argmax_equals, why: "an integer choice, for every algorithm"}
   - id: ch5.external_accuracy_percent
     chapter: 5
+    kind: finding
     quantity: Agreement of the clusters with manual labels, 300 training cycles, overall
     value: 95
     unit: "%"
@@ -504,6 +581,7 @@ values:
     rule: &acc5_rule {kind: within_abs, tolerance: 5.0, why: "5 percentage points: about 2 SE of a proportion near 95 % from 300 samples is 2.5 pp; doubled for a different cohort"}
   - id: ch5.external_accuracy_flat_percent
     chapter: 5
+    kind: finding
     quantity: Agreement with manual labels, flat ground cycles
     value: 97
     unit: "%"
@@ -514,6 +592,7 @@ values:
     rule: *acc5_rule
   - id: ch5.external_accuracy_stair_ascent_percent
     chapter: 5
+    kind: finding
     quantity: Agreement with manual labels, stair ascent cycles
     value: 100
     unit: "%"
@@ -523,6 +602,7 @@ values:
     rule: *acc5_rule
   - id: ch5.external_accuracy_stair_descent_percent
     chapter: 5
+    kind: finding
     quantity: Agreement with manual labels, stair descent cycles
     value: 94
     unit: "%"
@@ -533,6 +613,7 @@ values:
     rule: *acc5_rule
   - id: ch5.confusion_matrix
     chapter: 5
+    kind: finding
     quantity: Confusion matrix, manual (rows) vs cluster (columns) labels, flat / stair ascent / stair descent
     value: [[256, 0, 2], [0, 18, 0], [1, 0, 33]]
     unit: cycles
@@ -543,6 +624,7 @@ values:
     rule: {kind: recall_within, tolerance: 10.0, why: "each class's recall within 10 percentage points of the printed matrix's"}
   - id: ch5.knn_test_accuracy_percent
     chapter: 5
+    kind: finding
     quantity: KNN accuracy on the unseen test subject's cycles
     value: 94
     unit: "%"
@@ -554,6 +636,7 @@ values:
   # ---------------------------------------------------------------- Chapter 6: vision
   - id: ch6.overall_accuracy_pretrained_percent
     chapter: 6
+    kind: finding
     quantity: Overall classification accuracy, ImageNet-pretrained (transfer learning)
     value: 96.6
     unit: "%"
@@ -563,6 +646,7 @@ values:
     rule: &acc6_rule {kind: within_abs, tolerance: 3.0, why: "3 percentage points: about three times the dissertation's own transfer-learning gain"}
   - id: ch6.steady_state_accuracy_pretrained_percent
     chapter: 6
+    kind: finding
     quantity: Steady-state classification accuracy, ImageNet-pretrained
     value: 99.5
     unit: "%"
@@ -572,6 +656,7 @@ values:
     rule: *acc6_rule
   - id: ch6.overall_accuracy_random_init_percent
     chapter: 6
+    kind: finding
     quantity: Overall classification accuracy, random initialisation
     value: 95.7
     unit: "%"
@@ -581,6 +666,7 @@ values:
     rule: *acc6_rule
   - id: ch6.steady_state_accuracy_random_init_percent
     chapter: 6
+    kind: finding
     quantity: Steady-state classification accuracy, random initialisation
     value: 99.14
     unit: "%"
@@ -590,6 +676,7 @@ values:
     rule: *acc6_rule
   - id: ch6.lead_time_pretrained_s
     chapter: 6
+    kind: finding
     quantity: Mean transition lead time, ImageNet-pretrained
     value: 1.8
     unit: s
@@ -599,6 +686,7 @@ values:
     rule: &lead_rule {kind: within_abs, tolerance: 0.55, why: "0.55 s: half a gait cycle"}
   - id: ch6.lead_time_random_init_s
     chapter: 6
+    kind: finding
     quantity: Mean transition lead time, random initialisation
     value: 1.08
     unit: s
@@ -609,6 +697,7 @@ values:
     rule: *lead_rule
   - id: ch6.transfer_improves_accuracy
     chapter: 6
+    kind: finding
     quantity: Transfer learning raises overall accuracy over random initialisation
     value: "pretrained > random init"
     unit: ""
@@ -618,6 +707,7 @@ values:
     rule: {kind: compare, op: ">", other: [overall_accuracy.random_init], why: "same direction"}
   - id: ch6.transfer_improves_lead_time
     chapter: 6
+    kind: finding
     quantity: Transfer learning lengthens the mean lead time over random initialisation
     value: "pretrained > random init"
     unit: ""
@@ -626,71 +716,74 @@ values:
     metric: {chapter: ch6, path: [lead_time_s.pretrained.mean, lead_time_s.pretrained]}
     rule: {kind: compare, op: ">", other: ["lead_time_s.random_init.mean|lead_time_s.random_init"], why: "same direction"}
   # Table 6.2: per-transition lead times of the dissertation's test trial (transitions a-g)
-  - {id: ch6.table62_a_random_init_s, chapter: 6, quantity: "Table 6.2 lead time, transition a, random init", value: 0.83, unit: s,
+  - {id: ch6.table62_a_random_init_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition a, random init", value: 0.83, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "a | 0.83s 1.17s",
      metric: {chapter: ch6, path: ["lead_time_s.random_init.per_transition.#0"], field: [lead_s, lead_time_s]},
      rule: &t62_rule {kind: info, why: "transitions a-g belong to the dissertation's test trial; this run's transitions differ (shown in time order); compared through the means"}}
-  - {id: ch6.table62_a_pretrained_s, chapter: 6, quantity: "Table 6.2 lead time, transition a, pretrained", value: 1.17, unit: s,
+  - {id: ch6.table62_a_pretrained_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition a, pretrained", value: 1.17, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "a | 0.83s 1.17s",
      metric: {chapter: ch6, path: ["lead_time_s.pretrained.per_transition.#0"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_b_random_init_s, chapter: 6, quantity: "Table 6.2 lead time, transition b, random init", value: 2.5, unit: s,
+  - {id: ch6.table62_b_random_init_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition b, random init", value: 2.5, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "b | 2.5 2.67s",
      metric: {chapter: ch6, path: ["lead_time_s.random_init.per_transition.#1"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_b_pretrained_s, chapter: 6, quantity: "Table 6.2 lead time, transition b, pretrained", value: 2.67, unit: s,
+  - {id: ch6.table62_b_pretrained_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition b, pretrained", value: 2.67, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "b | 2.5 2.67s",
      metric: {chapter: ch6, path: ["lead_time_s.pretrained.per_transition.#1"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_c_random_init_s, chapter: 6, quantity: "Table 6.2 lead time, transition c, random init", value: 1.5, unit: s,
+  - {id: ch6.table62_c_random_init_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition c, random init", value: 1.5, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "c | 1.5s 1.0s",
      metric: {chapter: ch6, path: ["lead_time_s.random_init.per_transition.#2"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_c_pretrained_s, chapter: 6, quantity: "Table 6.2 lead time, transition c, pretrained", value: 1.0, unit: s,
+  - {id: ch6.table62_c_pretrained_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition c, pretrained", value: 1.0, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "c | 1.5s 1.0s",
      metric: {chapter: ch6, path: ["lead_time_s.pretrained.per_transition.#2"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_d_random_init_s, chapter: 6, quantity: "Table 6.2 lead time, transition d, random init", value: 4.517, unit: s,
+  - {id: ch6.table62_d_random_init_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition d, random init", value: 4.517, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "d | 4.517s | 2.52s",
      metric: {chapter: ch6, path: ["lead_time_s.random_init.per_transition.#3"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_d_pretrained_s, chapter: 6, quantity: "Table 6.2 lead time, transition d, pretrained", value: 2.52, unit: s,
+  - {id: ch6.table62_d_pretrained_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition d, pretrained", value: 2.52, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "d | 4.517s | 2.52s",
      metric: {chapter: ch6, path: ["lead_time_s.pretrained.per_transition.#3"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_e_random_init_s, chapter: 6, quantity: "Table 6.2 lead time, transition e, random init", value: 1.167, unit: s,
+  - {id: ch6.table62_e_random_init_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition e, random init", value: 1.167, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "e | 1.167s | 1.0s",
      metric: {chapter: ch6, path: ["lead_time_s.random_init.per_transition.#4"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_e_pretrained_s, chapter: 6, quantity: "Table 6.2 lead time, transition e, pretrained", value: 1.0, unit: s,
+  - {id: ch6.table62_e_pretrained_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition e, pretrained", value: 1.0, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "e | 1.167s | 1.0s",
      metric: {chapter: ch6, path: ["lead_time_s.pretrained.per_transition.#4"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_f_random_init_s, chapter: 6, quantity: "Table 6.2 lead time, transition f, random init", value: 3.183, unit: s,
+  - {id: ch6.table62_f_random_init_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition f, random init", value: 3.183, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "f | 3.183s | 2.849s",
      metric: {chapter: ch6, path: ["lead_time_s.random_init.per_transition.#5"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_f_pretrained_s, chapter: 6, quantity: "Table 6.2 lead time, transition f, pretrained", value: 2.849, unit: s,
+  - {id: ch6.table62_f_pretrained_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition f, pretrained", value: 2.849, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "f | 3.183s | 2.849s",
      metric: {chapter: ch6, path: ["lead_time_s.pretrained.per_transition.#5"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_g_random_init_s, chapter: 6, quantity: "Table 6.2 lead time, transition g, random init", value: 1.85, unit: s,
+  - {id: ch6.table62_g_random_init_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition g, random init", value: 1.85, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "g | 1.85s 1.85s",
      metric: {chapter: ch6, path: ["lead_time_s.random_init.per_transition.#6"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
-  - {id: ch6.table62_g_pretrained_s, chapter: 6, quantity: "Table 6.2 lead time, transition g, pretrained", value: 1.85, unit: s,
+  - {id: ch6.table62_g_pretrained_s, chapter: 6, kind: info, quantity: "Table 6.2 lead time, transition g, pretrained", value: 1.85, unit: s,
      where: {section: "6.3.2 Transitions", table: "Table 6.2"}, quote: "g | 1.85s 1.85s",
      metric: {chapter: ch6, path: ["lead_time_s.pretrained.per_transition.#6"], field: [lead_s, lead_time_s]}, rule: *t62_rule}
 
   # ---------------------------------------------------------------- Chapter 7: real-time controller
   - id: ch7.rmse_predicted_realtime_deg
     chapter: 7
+    kind: info
     quantity: Real-time test, knee RMS error of the network's predictions (live, non-HD input)
     value: 17.62
     unit: deg
     where: {section: "7.2 Results", figure: "Figure 7.2"}
     quote: "RMS error was 17.62 degrees for the network predictions and 10.38 degrees for the actuated trajectory"
     metric: {chapter: ch7, path: [input.realtime.rmse_predicted_deg, rmse_predicted_deg.realtime, realtime.rmse_predicted_deg]}
-    rule: &rt_rule {kind: within_abs, tolerance: 5.0, why: "5 deg: the covariate shift of live input depends on the suit's real-time engine, which is simulated here"}
+    rule: {kind: info, why: "the offline error of Chapter 4's model plus the covariate shift; the shift is judged on its own (ch7.covariate_shift_gap_deg)"}
   - id: ch7.rmse_actuated_realtime_deg
     chapter: 7
+    kind: finding
     quantity: Real-time test, knee RMS error of the actuated trajectory (live, non-HD input)
     value: 10.38
     unit: deg
     where: {section: "7.2 Results", figure: "Figure 7.2"}
     quote: "RMS error was 17.62 degrees for the network predictions and 10.38 degrees for the actuated trajectory"
     metric: {chapter: ch7, path: [input.realtime.rmse_actuated_deg, rmse_actuated_deg.realtime, realtime.rmse_actuated_deg]}
-    rule: *rt_rule
+    rule: {kind: within_abs, tolerance: 5.0, why: "5 deg: the tracking of the actuated leg depends on the plant and gains, which are simulated here"}
   - id: ch7.actuated_below_predicted_realtime
     chapter: 7
+    kind: finding
     quantity: Actuated knee closer to the subject's knee than the raw predictions (live input)
     value: "actuated < predicted"
     unit: ""
@@ -700,6 +793,8 @@ values:
     rule: {kind: compare, op: "<", other: ["input.realtime.rmse_predicted_deg|rmse_predicted_deg.realtime|realtime.rmse_predicted_deg"], why: "same direction"}
   - id: ch7.realtime_worse_than_offline
     chapter: 7
+    kind: by_construction
+    basis: "The live (real-time) input is the processed (HD) input plus added engine errors (analysis/realtime), so its prediction error cannot be smaller on average; the finding is the size of the gap (ch7.covariate_shift_gap_deg)."
     quantity: Live (non-HD) input gives larger prediction error than processed (HD) input
     value: "real-time > HD"
     unit: ""
@@ -707,8 +802,22 @@ values:
     quote: "The RMS error of the real-time predictions were slightly greater than those observed in offline analysis"
     metric: {chapter: ch7, path: [input.realtime.rmse_predicted_deg, rmse_predicted_deg.realtime, realtime.rmse_predicted_deg]}
     rule: {kind: compare, op: ">", other: ["input.hd.rmse_predicted_deg|rmse_predicted_deg.hd|hd.rmse_predicted_deg"], why: "same direction (covariate shift)"}
+  - id: ch7.covariate_shift_gap_deg
+    chapter: 7
+    kind: finding
+    quantity: Covariate shift of live input, knee prediction RMS error live minus offline (processed) input
+    value: 12.0
+    unit: deg
+    where: {section: "7.2 Results and 4.3.4 Bench-top test", figure: "Figures 7.2, 4.8"}
+    quote: "RMS error was 17.62 degrees for the network predictions and 10.38 degrees for the actuated trajectory"
+    derived: "17.62 - 5.62"
+    also_quote: "the average RMS error was 5.62 degrees for the network predictions"
+    note: "Derived: 17.62 deg with live input (section 7.2) minus 5.62 deg with the recorded, processed input of the bench-top test (section 4.3.4)."
+    metric: {chapter: ch7, path: [covariate_shift_gap_deg]}
+    rule: {kind: within_abs, tolerance: 4.0, why: "4 deg: a third of the dissertation's gap, which tells a shift of its size from none and from a doubling"}
   - id: ch7.lag_s
     chapter: 7
+    kind: finding
     quantity: Lag of the leg's response behind the subject's knee (live input)
     value: 0.05
     unit: s

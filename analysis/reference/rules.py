@@ -30,6 +30,8 @@ Rules (``ref`` = the dissertation's value, ``run`` = this run's):
 ``close_to_metric``  ``|run - other| <= tolerance``
 ``argmax_equals``  for every match (a mapping K -> score), the K of the largest score is ``ref``
 ``recall_within``  a confusion matrix: every class's recall within ``tolerance`` points of ref's
+``significant``    a test result (every match): ``mean_diff op 0`` and p below ``alpha`` (the Holm-adjusted
+                   ``p_holm`` where the chapter reports one, else the raw ``p``)
 ``info``           not judged (shown for reference)
 =================  =====================================================================
 
@@ -37,7 +39,7 @@ Examples
 --------
 >>> from analysis.reference import ReferenceValue
 >>> from analysis.reference.metrics import ChapterMetrics
->>> ref = ReferenceValue.model_validate({"id": "ch5.chosen_k", "chapter": 5, "quantity": "K", "value": 3,
+>>> ref = ReferenceValue.model_validate({"id": "ch5.chosen_k", "chapter": 5, "kind": "finding", "quantity": "K", "value": 3,
 ...     "unit": "", "where": {"section": "5.3"}, "quote": "K=3 ...", "metric": {"chapter": "ch5", "path": "chosen_k"},
 ...     "rule": {"kind": "equals", "why": "integer"}})
 >>> v = evaluate(ref, ChapterMetrics("ch5", "run", "synthetic cohort", "smoke", {"chosen_k": 3}))
@@ -252,7 +254,27 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
         failed = [".".join(b) or "value" for (b, _, _), h in zip(pairs, holds, strict=True) if not h]
         text = f"{sum(holds)}/{len(holds)} hold" if len(pairs) > 1 else f"{pairs[0][1]:.4g} {rule.op} {pairs[0][2]:.4g}"
         detail = "holds everywhere" if not failed else f"fails at {failed}"
-        return Verdict("no" if failed else "yes", None, text, detail)
+        # the run's value of a comparison: how many of its conditions hold
+        return Verdict("no" if failed else "yes", float(sum(holds)), text, detail)
+
+    if kind == "significant":
+        found, path = _raw(ref, metrics)
+        alpha = rule.alpha or 0.05
+        parts, ps, failed = [], [], []
+        for bindings, obj in found:
+            name = ".".join(bindings) or "value"
+            if not isinstance(obj, Mapping) or "p" not in obj or "mean_diff" not in obj:
+                raise _Missing(f"{path}: {name} is not a test result with `p` and `mean_diff`")
+            adjusted = "p_holm" in obj
+            pv, md = float(obj["p_holm" if adjusted else "p"]), float(obj["mean_diff"])
+            ps.append(pv)
+            if not (pv < alpha and ((md < 0) if rule.op == "<" else (md > 0))):
+                failed.append(name)
+            label = "p_holm" if adjusted else "p"
+            n = f", n = {obj['n']}" if "n" in obj else ""
+            parts.append(f"{name + ': ' if len(found) > 1 else ''}diff {md:+.3g}, {label} = {pv:.2g}{n}")
+        detail = f"mean difference {rule.op} 0 and p < {alpha:g}" + (f"; fails at {failed}" if failed else "")
+        return Verdict("no" if failed else "yes", max(ps), "; ".join(parts), detail)
 
     if kind == "difference" or kind == "close_to_metric":
         a, _ = _single(ref, metrics)
@@ -281,7 +303,10 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
             ps = _p_values(obj)
             ok = max(ps) < alpha
             detail = f"TOST max p = {max(ps):.3g} vs alpha {alpha:g}"
-        return Verdict("yes" if ok else "no", None, "equivalent" if ok else "not equivalent", detail)
+        p_max = _p_values(obj)[0] if ("p_max" in obj or "p_tost" in obj or "p_lower" in obj) else None
+        if p_max is None and "p" in obj:
+            p_max = float(obj["p"])
+        return Verdict("yes" if ok else "no", p_max, "equivalent" if ok else "not equivalent", detail)
 
     if kind == "decreasing":
         found, path = _raw(ref, metrics)
@@ -314,7 +339,7 @@ def _apply(ref: ReferenceValue, metrics: Mapping[str, Any]) -> Verdict:
         text = "recall " + " / ".join(f"{r:.0f}" for r in run) + " %"
         return Verdict(
             "yes" if ok else "no",
-            None,
+            max(gaps) if not any(math.isnan(g) for g in gaps) else None,
             text,
             "dissertation's recall " + " / ".join(f"{r:.0f}" for r in want) + f" %, tolerance {tol:g}",
         )

@@ -9,9 +9,9 @@ and the rule that decides whether the two agree (:mod:`analysis.reference.rules`
 Examples
 --------
 >>> values = load_reference_values()
->>> v = by_id(values)["ch5.chosen_k"]
->>> (v.chapter, v.value, v.metric.chapter, v.rule.kind)
-(5, 3, 'ch5', 'equals')
+>>> v = by_id(values)["ch5.r_ratio_peak_k"]
+>>> (v.chapter, v.value, v.metric.chapter, v.rule.kind, v.kind)
+(5, 3, 'ch5', 'argmax_equals', 'by_construction')
 >>> len({v.id for v in values}) == len(values)
 True
 """
@@ -45,8 +45,21 @@ RULE_KINDS: tuple[str, ...] = (
     "close_to_metric",
     "argmax_equals",
     "recall_within",
+    "significant",
     "info",
 )
+#: What a reference value is, for the ledger (:mod:`analysis.reference.ledger`):
+#:
+#: ``finding``
+#:     a result of the methods; counted as reproduced or not.
+#: ``calibration``
+#:     a property of the recordings that the synthetic cohort was built to match (or built from
+#:     published data instead); shown as a calibrated input, never counted as reproduced.
+#: ``by_construction``
+#:     true because of how the data were generated; shown, not counted.
+#: ``info``
+#:     not judged (a design size, a per-transition value of another trial).
+KINDS: tuple[str, ...] = ("finding", "calibration", "by_construction", "info")
 REDUCERS: tuple[str, ...] = ("mean", "max", "min", "absmax")
 
 
@@ -130,6 +143,7 @@ class Rule(_Model):
             "difference": ["other", "tolerance"],
             "close_to_metric": ["other", "tolerance"],
             "recall_within": ["tolerance"],
+            "significant": ["op", "alpha"],
         }
         missing = [f for f in needs.get(self.kind, []) if getattr(self, f) is None]
         if missing:
@@ -142,6 +156,8 @@ class ReferenceValue(_Model):
 
     id: str = Field(pattern=r"^ch[0-9]+\.[a-z0-9_]+$")
     chapter: int = Field(ge=1, le=8)
+    kind: Literal["finding", "calibration", "by_construction", "info"]
+    basis: str | None = None
     quantity: str = Field(min_length=1)
     value: float | int | str | list[list[float | int]]
     sd: float | None = Field(default=None, ge=0)
@@ -149,6 +165,8 @@ class ReferenceValue(_Model):
     where: Where
     quote: str = Field(min_length=5)
     note: str | None = None
+    derived: str | None = Field(default=None, pattern=r"^[0-9.]+( [-+] [0-9.]+)+$")
+    also_quote: str | None = None
     metric: MetricSpec | None = None
     rule: Rule
     profiles: list[Literal["smoke", "default", "full"]] | None = None
@@ -157,6 +175,16 @@ class ReferenceValue(_Model):
     def _check(self) -> ReferenceValue:
         if self.rule.kind != "info" and self.metric is None:
             raise ValueError("a value judged by a rule needs `metric`")
+        if self.derived is not None:
+            terms = self.derived.replace("- ", "-").replace("+ ", "").split()
+            if not isinstance(self.value, (int, float)) or abs(sum(float(t) for t in terms) - self.value) > 1e-9:
+                raise ValueError(f"`derived` ({self.derived}) does not give the value {self.value}")
+            if self.also_quote is None:
+                raise ValueError("a derived value quotes each of its terms (`quote` and `also_quote`)")
+        if (self.kind == "info") != (self.rule.kind == "info"):
+            raise ValueError("kind `info` and rule `info` go together (an info value is not judged)")
+        if self.kind in ("calibration", "by_construction") and not (self.basis and self.basis.strip()):
+            raise ValueError(f"a {self.kind} value needs `basis`: the generator code or test that builds it in")
         if self.rule.kind == "within_sd" and self.sd is None:
             raise ValueError("rule within_sd needs the dissertation's `sd`")
         if self.rule.kind in (
@@ -210,7 +238,7 @@ def load_reference_values(path: str | Path = VALUES_FILE) -> list[ReferenceValue
     --------
     >>> import tempfile, pathlib
     >>> bad = pathlib.Path(tempfile.mkdtemp()) / "v.yaml"
-    >>> _ = bad.write_text("values:\\n  - {id: ch5.x, chapter: 5}\\n")
+    >>> _ = bad.write_text("values:\\n  - {id: ch5.x, chapter: 5, kind: finding}\\n")
     >>> load_reference_values(bad)
     Traceback (most recent call last):
     ...

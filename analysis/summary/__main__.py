@@ -4,9 +4,11 @@
     writes ``reports/summary.md``, ``reports/index.html`` + ``reports/html/`` and
     ``results/summary/metrics.json`` (the last DVC stage).
 ``python -m analysis.summary check [--profile P] [--require-all]``
-    prints the rows that fail and exits 1 when a value leaves its agreed range
-    (and is not a documented known difference), when a chapter that ran no longer
-    writes a value, or (``--require-all``) when a chapter has not run.
+    prints what fails and exits 1 when a finding differs without a known difference for this
+    profile, when a known difference left its observed range or agrees again (stale), when its
+    evidence does not resolve, when a chapter's results come from another profile, when a chapter
+    that ran no longer writes a value, or (``--require-all``) when a chapter has not run
+    (:func:`analysis.summary.ledger.problems`).
 ``python -m analysis.summary table``
     prints the summary table (markdown) without writing anything.
 ``python -m analysis.summary diff RESULTS_A RESULTS_B [--rel-tol X]``
@@ -26,9 +28,11 @@ def main(argv: list[str] | None = None) -> int:
     from ..atomic import write_text_atomic
     from ..params import ParameterError, load_raw, validate_section
     from ..reference import ReferenceValuesError, load_reference_values
+    from ..reference import differences as known
     from ..reporting import git_revision, write_metrics
     from .html import build_report
-    from .table import build_rows, check_allowed, failures, metrics_of, to_markdown
+    from .ledger import build_ledger, ledger_metrics, problems
+    from .table import build_rows, metrics_of, to_markdown
 
     parser = argparse.ArgumentParser(prog="python -m analysis.summary", description=__doc__.split("\n\n")[0])
     parser.add_argument("command", choices=("build", "check", "table", "diff"))
@@ -71,37 +75,55 @@ def main(argv: list[str] | None = None) -> int:
         profile = args.profile or load_raw().get("profile", "default")
         p = validate_section("summary", None, profile=profile)
         values = load_reference_values()
-        check_allowed(p.allowed_disagreements, values)
+        differences = known.load_known_differences(known.DIFFERENCES_FILE, values=values)
         rows = build_rows(values, results_dir=paths.RESULTS_DIR)
     except (ParameterError, ReferenceValuesError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    allowed = dict(p.allowed_disagreements)
-    md = to_markdown(rows, allowed=allowed)
+    ledger = build_ledger(rows, differences, profile=profile)
+    md = to_markdown(rows, statuses={lr.row.ref.id: lr.status for lr in ledger.rows})
 
     if args.command == "table":
         print(md, end="")
         return 0
 
     if args.command == "check":
-        bad = failures(rows, allowed=allowed, require_all=args.require_all or p.require_all_chapters)
-        for r in bad:
-            print(
-                f"FAIL {r.ref.id}: {r.agrees}: dissertation {r.ref.display_value()}, this run {r.verdict.run_text} "
-                f"({r.verdict.detail})",
-                file=sys.stderr,
-            )
-        ok = len(rows) - len(bad)
-        print(f"summary check: {ok}/{len(rows)} values pass, {len(bad)} fail", file=sys.stderr if bad else sys.stdout)
+        bad = problems(
+            ledger,
+            differences,
+            require_all=args.require_all or p.require_all_chapters,
+            results_dir=paths.RESULTS_DIR,
+            figures_dir=paths.FIGURES_DIR,
+            project_dir=paths.PROJECT_ROOT,
+        )
+        for msg in bad:
+            print(f"FAIL {msg}", file=sys.stderr)
+        for lr in ledger.by_status("hypothesised difference"):
+            pending = ", ".join(str(e.issue) for e in lr.difference.evidence if e.pending)
+            print(f"note {lr.row.ref.id}: cause not yet demonstrated (issue {pending})", file=sys.stderr)
+        print(ledger.headline(), file=sys.stderr if bad else sys.stdout)
+        print(f"summary check: {len(bad)} problem(s)", file=sys.stderr if bad else sys.stdout)
         return 1 if bad else 0
 
     t0 = time.perf_counter()
+    from .markdown import ledger_markdown
+
     header = (
-        f"# Dissertation vs this run\n\nProfile `{profile}`. Written by `python -m analysis.summary build` from "
-        "`results/*/metrics.json` and `analysis/reference/dissertation_values.yaml`; the rule of each row is "
-        "in its last column.\n\n"
+        f"# Dissertation vs this run\n\n**{ledger.headline()}**\n\n{ledger.sub_headline()}\n\n"
+        f"Profile `{profile}`. Written by `python -m analysis.summary build` from `results/*/metrics.json`, "
+        "`analysis/reference/dissertation_values.yaml` (the dissertation's values, each with its kind and rule) and "
+        "`analysis/reference/known_differences.yaml` (each known difference with its cause and evidence).\n\n"
     )
-    write_text_atomic(paths.ensure_dir(paths.REPORTS_DIR) / "summary.md", header + md)
+    write_text_atomic(
+        paths.ensure_dir(paths.REPORTS_DIR) / "summary.md",
+        header + ledger_markdown(ledger) + "\n## All values\n\n" + md,
+    )
+    reference = None
+    if p.reference_results:
+        from pathlib import Path
+
+        ref_dir = Path(p.reference_results)
+        reference = build_rows(values, results_dir=ref_dir if ref_dir.is_absolute() else paths.PROJECT_ROOT / ref_dir)
     rev = git_revision()
     index = build_report(
         rows,
@@ -111,7 +133,9 @@ def main(argv: list[str] | None = None) -> int:
         profile=profile,
         packages=p.software_packages,
         git_revision=rev,
-        allowed=allowed,
+        ledger=ledger,
+        reference_rows=reference,
+        reference_label=p.reference_results or "",
         hide_code=p.hide_code,
         thumb_width_px=p.thumb_width_px,
         nondeterministic=p.nondeterministic,
@@ -119,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     sources = sorted({r.data_source for r in rows if r.data_source != "-"})
     write_metrics(
         "summary",
-        metrics_of(rows),
+        {**metrics_of(rows), **ledger_metrics(ledger)},
         data_source="; ".join(sources) or "no chapter results yet",
         profile=profile,
         parameters=p.model_dump(),

@@ -39,7 +39,17 @@ import yaml
 
 from ..atomic import write_text_atomic
 from ..paths import PROJECT_ROOT
-from .table import COLUMNS, Row, counts
+from .ledger import Ledger, build_ledger
+from .ledger_html import CSS as LEDGER_CSS
+from .ledger_html import (
+    all_values_html,
+    differences_html,
+    forest_html,
+    headline_html,
+    not_counted_html,
+    save_forest,
+)
+from .table import Row, counts
 
 #: Script and stylesheet tags that would load something from the network (removed from rendered notebooks).
 _REMOTE_TAG = re.compile(
@@ -208,22 +218,7 @@ tr.missing td.agree{background:#fbe3b5}tr.not-run td.agree,tr.na td.agree{backgr
 .gallery{display:flex;flex-wrap:wrap;gap:1rem}.gallery figure{margin:0;width:__W__px}
 .gallery img{width:100%;border:1px solid #ddd}figcaption{font-size:.8rem}pre{background:#f7f7f7;padding:.5rem;overflow:auto}
 .small{font-size:.8rem;color:#555}
-#summary-table td:first-child{font-family:monospace;font-size:.75rem;word-break:break-all;max-width:13rem}
-#summary-table td:last-child{font-size:.75rem;color:#444;max-width:18rem}
 """
-
-
-def _rows_html(rows: Sequence[Row], allowed: Mapping[str, str]) -> str:
-    head = "".join(f"<th>{_e(c)}</th>" for c in COLUMNS)
-    body = []
-    for r in rows:
-        cells = list(r.cells())
-        cls = {"yes": "yes", "no": "no", "n/a": "na", "missing": "missing", "not run": "not-run"}[r.agrees]
-        if r.agrees == "no" and r.ref.id in allowed:
-            cells[7] = f"no (known: {allowed[r.ref.id]})"
-        tds = "".join(f'<td class="agree">{_e(c)}</td>' if i == 7 else f"<td>{_e(c)}</td>" for i, c in enumerate(cells))
-        body.append(f'<tr class="{cls}" data-id="{_e(r.ref.id)}">{tds}</tr>')
-    return f'<table id="summary-table"><thead><tr>{head}</tr></thead><tbody>\n' + "\n".join(body) + "\n</tbody></table>"
 
 
 def _chapter_counts_html(rows: Sequence[Row]) -> str:
@@ -282,7 +277,9 @@ def build_report(
     profile: str,
     packages: Sequence[str],
     git_revision: str | None,
-    allowed: Mapping[str, str] | None = None,
+    ledger: Ledger | None = None,
+    reference_rows: Sequence[Row] | None = None,
+    reference_label: str = "",
     hide_code: bool = False,
     thumb_width_px: int = 360,
     nondeterministic: Mapping[str, str] | None = None,
@@ -302,8 +299,11 @@ def build_report(
         Packages whose versions are listed.
     git_revision
         The commit the report was built from.
-    allowed
-        Known, documented disagreements (id -> reason).
+    ledger
+        The reproduction ledger of ``rows`` (:func:`analysis.summary.ledger.build_ledger`; default: with
+        no known differences).
+    reference_rows, reference_label
+        A reference run's summary rows, drawn beside this run in the first figure, and its name.
     hide_code
         Render the notebooks without their code.
     thumb_width_px
@@ -316,7 +316,7 @@ def build_report(
     Path
         The index page.
     """
-    allowed = allowed or {}
+    ledger = ledger if ledger is not None else build_ledger(rows, [], profile=profile)
     reports_dir.mkdir(parents=True, exist_ok=True)
     stages = notebook_stages(dvc_file)
     tmp = Path(tempfile.mkdtemp(prefix=".html.", dir=reports_dir))
@@ -328,7 +328,8 @@ def build_report(
             if not p.name.startswith(".")
         ]
         figures = copy_figures(figures_dir, tmp / "figures")
-        (tmp / "report.css").write_text(_CSS.replace("__W__", str(int(thumb_width_px))), encoding="utf-8")
+        (tmp / "report.css").write_text(_CSS.replace("__W__", str(int(thumb_width_px))) + LEDGER_CSS, encoding="utf-8")
+        has_forest = save_forest(ledger, tmp / "forest.png", reference_rows, reference_label)
         final = reports_dir / "html"
         if final.exists():
             shutil.rmtree(final)
@@ -400,14 +401,25 @@ def build_report(
 <p class="small">Profile <strong id="profile">{_e(profile)}</strong> &middot; data source: <span id="data-source">{_e("; ".join(sources) or "none yet")}</span>
 &middot; git revision <code id="git-revision">{_e(git_revision or "unknown")}</code> &middot; built {_e(built)} UTC</p>
 {mixed}
-<h2 id="summary">Dissertation vs this run</h2>
+<h2 id="summary">Which findings this run reproduces</h2>
+{headline_html(ledger)}
+{forest_html("html/forest.png" if has_forest else None)}
+<h3 id="differences">Findings not reproduced: cause and evidence</h3>
+<p class="small">A known difference is a checked claim (<code>analysis/reference/known_differences.yaml</code>): the
+profiles it applies to, the range its value was observed in, its cause and the evidence in this package that shows
+it. <code>python -m analysis.summary check</code> fails when a finding differs without one, when a value leaves its
+range or agrees again, and when the evidence is missing.</p>
+{differences_html(ledger, {n.name: n.html for n in notebooks})}
+<h3 id="not-counted">Calibrated inputs and values true by construction (not counted)</h3>
+{not_counted_html(ledger)}
+<h3 id="all-values">All reported values</h3>
 <p>{c["n_values"]} reported values: {c["n_agree"]} agree, {c["n_disagree"]} differ, {c["n_not_applicable"]} not compared,
-{c["n_missing"]} missing, {c["n_not_run"]} not run. The dissertation's values and the rule for each are in
+{c["n_missing"]} missing, {c["n_not_run"]} not run. The dissertation's values, the kind and the rule of each are in
 <code>analysis/reference/dissertation_values.yaml</code>; this run's values are read from <code>results/*/metrics.json</code>
 (also as <code>reports/summary.md</code>).</p>
 {_chapter_counts_html(rows)}
 <p></p>
-{_rows_html(rows, allowed)}
+{all_values_html(ledger)}
 <h2 id="notebooks">Chapter notebooks and run times</h2>
 <table id="notebook-table"><thead><tr><th>notebook</th><th>file</th><th>stage</th><th>profile</th><th>run time (s)</th>
 <th>started</th><th>status</th></tr></thead><tbody>{nb_rows}</tbody></table>

@@ -19,10 +19,11 @@ class SummaryParams(Section):
 
     Attributes
     ----------
-    allowed_disagreements
-        Reference-value id (``analysis/reference/dissertation_values.yaml``) -> the documented reason
-        why this run differs from the dissertation there. ``python -m analysis.summary check`` fails on
-        every other disagreement, so a value that drifts out of its agreed range is caught.
+    reference_results
+        Optional: the ``results/`` folder of a reference run (for example a longer profile's, kept
+        outside the project), drawn beside this run in the report's first figure. The known
+        differences themselves are not parameters: they are claims about the data, in
+        ``analysis/reference/known_differences.yaml``.
     require_all_chapters
         ``check`` also fails when a chapter has not written its metrics yet.
     hide_code
@@ -37,7 +38,7 @@ class SummaryParams(Section):
         ``python -m analysis.summary diff --known`` leaves them out.
     """
 
-    allowed_disagreements: dict[str, str] = Field(default_factory=dict)
+    reference_results: str | None = None
     require_all_chapters: bool = False
     hide_code: bool = False
     thumb_width_px: int = Field(default=360, ge=100, le=1200)
@@ -48,9 +49,8 @@ class SummaryParams(Section):
     def _reasons(self) -> SummaryParams:
         # the ids are checked against the reference values by the summary stage itself
         # (importing them here would make every stage depend on them)
-        for name in ("allowed_disagreements", "nondeterministic"):
-            if any(not reason.strip() for reason in getattr(self, name).values()):
-                raise ValueError(f"every entry of {name} needs its reason")
+        if any(not reason.strip() for reason in self.nondeterministic.values()):
+            raise ValueError("every entry of nondeterministic needs its reason")
         if any("." not in key for key in self.nondeterministic):
             raise ValueError("nondeterministic keys are <chapter>.<metric key prefix>, e.g. ch5.timings_s")
         return self

@@ -118,70 +118,33 @@ def counts(rows: Sequence[Row]) -> dict[str, int]:
     }
 
 
-def check_allowed(allowed: Mapping[str, str], values: Sequence[ReferenceValue]) -> None:
-    """Refuse known-difference entries that name no reference value.
-
-    Raises
-    ------
-    ValueError
-        Naming the unknown ids.
-
-    Examples
-    --------
-    >>> check_allowed({"ch5.chosen_k": "K=4 here"}, load_reference_values())
-    >>> check_allowed({"ch5.nope": "x"}, load_reference_values())
-    Traceback (most recent call last):
-    ...
-    ValueError: summary.allowed_disagreements names unknown reference values ['ch5.nope']
-    """
-    unknown = sorted(set(allowed) - {v.id for v in values})
-    if unknown:
-        raise ValueError(f"summary.allowed_disagreements names unknown reference values {unknown}")
-
-
-def failures(rows: Sequence[Row], *, allowed: Mapping[str, str], require_all: bool = False) -> list[Row]:
-    """Rows that make ``python -m analysis.summary check`` fail.
-
-    A row fails when it disagrees and is not in ``allowed`` (id -> documented
-    reason), when its metric is missing from a chapter that ran (a broken
-    hand-over), or, with ``require_all``, when its chapter has not run.
-    """
-    bad = []
-    for r in rows:
-        if r.agrees == "no" and r.ref.id not in allowed:
-            bad.append(r)
-        elif r.agrees == "missing" or (require_all and r.agrees == "not run"):
-            bad.append(r)
-    return bad
-
-
 def _md_cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def to_markdown(rows: Sequence[Row], *, allowed: Mapping[str, str] | None = None) -> str:
-    """The table as GitHub markdown, with a header line of counts.
+def to_markdown(rows: Sequence[Row], *, statuses: Mapping[str, str] | None = None) -> str:
+    """The table as GitHub markdown, with a header line of counts and each row's kind and ledger status.
 
     Examples
     --------
     >>> import tempfile, pathlib
     >>> md = to_markdown(build_rows(results_dir=pathlib.Path(tempfile.mkdtemp())))
-    >>> md.splitlines()[2].startswith("| id | quantity |")
+    >>> md.splitlines()[2].startswith("| id | kind | quantity |")
     True
     """
-    allowed = allowed or {}
+    statuses = statuses or {}
     c = counts(rows)
     lines = [
         f"{c['n_values']} reported values: {c['n_agree']} agree, {c['n_disagree']} differ, "
         f"{c['n_not_applicable']} not compared, {c['n_missing']} missing, {c['n_not_run']} not run.",
         "",
     ]
-    lines.append("| " + " | ".join(COLUMNS) + " |")
-    lines.append("|" + "---|" * len(COLUMNS))
+    cols = [COLUMNS[0], "kind", *COLUMNS[1:8], "status", *COLUMNS[8:]]
+    lines.append("| " + " | ".join(cols) + " |")
+    lines.append("|" + "---|" * len(cols))
     for r in rows:
         cells = list(r.cells())
-        if r.agrees == "no" and r.ref.id in allowed:
-            cells[7] = f"no (known: {allowed[r.ref.id]})"
+        cells = [cells[0], r.ref.kind, *cells[1:8], statuses.get(r.ref.id, "-"), *cells[8:]]
         lines.append("| " + " | ".join(_md_cell(x) for x in cells) + " |")
     return "\n".join(lines) + "\n"
 

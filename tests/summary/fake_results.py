@@ -51,6 +51,17 @@ def chapter_metrics() -> dict[str, dict]:
         "rom_deg": {a: {j: _ms(v) for j, v in d.items()} for a, d in rom.items()},
         "percent_rom_error": {a: {j: _ms(100 * rmse[a][j] / rom[a][j]) for j in ("ankle", "knee")} for a in acts},
         "sensor_tost": {a: {"mean_diff": 0.2, "p_lower": 0.001, "p_upper": 0.002, "ci90": [-0.1, 0.5]} for a in acts},
+        "sensor_tost_by_joint": {
+            a: {
+                j: {"mean_diff": 0.2, "p_lower": 0.001, "p_upper": 0.002, "ci90": [-0.1, 0.5]}
+                for j in ("ankle", "knee")
+            }
+            for a in acts
+        },
+        "champ_vs_flat": {
+            "rmse_deg": {j: {"mean_diff": 2.0, "p": 0.004, "p_holm": 0.008, "n": 10} for j in ("ankle", "knee")}
+        },
+        "data_subjects_trend": {"mean_diff": -1.1, "p": 0.0004, "n": 10},
         "data_subjects": {"2": _ms(6.0), "4": _ms(5.2), "6": _ms(4.9), "stats": {"p": 0.001}},
         "data_percent": {"25": _ms(5.3), "50": _ms(5.0), "100": _ms(4.9)},
         "ablation_no_knee": {
@@ -84,6 +95,7 @@ def chapter_metrics() -> dict[str, dict]:
         "rmse_predicted_deg": {"realtime": 14.0, "hd": 5.0, "noise_trained": 8.0},
         "rmse_actuated_deg": {"realtime": 9.0, "hd": 6.5, "noise_trained": 7.0},
         "lag_s": {"realtime": 0.04, "hd": 0.04, "noise_trained": 0.04},
+        "covariate_shift_gap_deg": 9.0,
     }
     return {"ch3": ch3, "ch4": ch4, "ch5": ch5, "ch6": ch6, "ch7": ch7}
 

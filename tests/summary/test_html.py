@@ -12,12 +12,21 @@ import nbformat
 import pytest
 
 from analysis.reference import load_reference_values
+from analysis.reference.differences import KnownDifference
 from analysis.summary import __main__ as cli
 from analysis.summary.html import _tiny_png, build_report, new_demo_notebook, notebook_stages, render_notebook
+from analysis.summary.ledger import build_ledger
 from analysis.summary.table import build_rows
 from tests.summary.fake_results import write_results
 
 CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
+KNOWN = KnownDifference(
+    id="ch4.pcc_champ_ankle",
+    profiles=["smoke"],
+    observed=(0.85, 0.95),
+    cause="a documented cause of the difference",
+    evidence=[{"figure": "ch6/timeline.png", "shows": "the figure that shows the cause"}],
+)
 REMOTE = re.compile(r"<(?:script|img|link|iframe)\b[^>]*\s(?:src|href)=\"(?:https?:)?//", re.I)
 
 
@@ -45,7 +54,7 @@ def report(tmp_path_factory):
         profile="smoke",
         packages=["numpy", "no-such-package-xyz"],
         git_revision="abc123",
-        allowed={"ch4.pcc_champ_ankle": "a documented reason"},
+        ledger=build_ledger(rows, [KNOWN], profile="smoke"),
     )
     return index, rows
 
@@ -57,7 +66,10 @@ def test_index_has_every_section_and_one_row_per_value(report):
     for anchor in ("summary", "notebooks", "gallery", "parameters", "determinism", "software"):
         assert f'id="{anchor}"' in page
     assert 'id="git-revision">abc123<' in page and 'id="profile">smoke<' in page
-    assert "synthetic cohort" in page and "no (known: a documented reason)" in page
+    assert "synthetic cohort" in page and "a documented cause of the difference" in page
+    assert 'href="html/figures/ch6/timeline.png">figure ch6/timeline.png</a>' in page
+    assert 'id="headline"' in page and "findings reproduced on the smoke profile" in page
+    assert 'src="html/forest.png"' in page and (index.parent / "html" / "forest.png").is_file()
     assert "not installed" in page and "numpy" in page
     assert 'href="html/05_unsupervised_modes.html"' in page and ".06_vision.tmp" not in page
     assert ">1.5<" in page  # the run time from papermill's metadata
@@ -73,6 +85,7 @@ def test_rendered_notebooks_and_figures_are_local(report):
         "figures/ch5/dendrogram.png",
         "figures/ch5/k_criteria.png",
         "figures/ch6/timeline.png",
+        "forest.png",
     ]
     for page in html_dir.glob("*.html"):
         text = page.read_text()
@@ -179,7 +192,7 @@ def test_the_report_opens_offline_in_a_real_browser(report, tmp_path):
     got = _browser_check(index, tmp_path)
     assert got["title"].startswith("Study report")
     assert got["rows"] == len(load_reference_values())
-    assert got["n_images"] == 3 and got["broken"] == [] and got["remote"] == []
+    assert got["n_images"] == 4 and got["broken"] == [] and got["remote"] == []  # the forest plot and 3 figures
     assert got["styled"], "the local stylesheet html/report.css applies"
     nb_page = _browser_check(index.parent / "html" / "05_unsupervised_modes.html", tmp_path / "nb")
     assert nb_page["n_images"] >= 1 and nb_page["broken"] == [] and nb_page["remote"] == []
@@ -193,3 +206,87 @@ def test_the_browser_check_sees_a_missing_image(report, tmp_path):
     (copy / "html" / "figures" / "ch6" / "timeline.png").unlink()
     got = _browser_check(copy / "index.html", tmp_path)
     assert got["broken"] == ["html/figures/ch6/timeline.png"]
+
+
+def _layout_at(page: Path, tmp_path: Path, width_px: int) -> dict:
+    """Lay ``page`` out in headless chromium at ``width_px`` and measure what a reader would see."""
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    harness = tmp_path / "layout.html"
+    harness.write_text(f"""<!DOCTYPE html><html><body style="margin:0">
+<iframe id="f" src="{page.as_uri()}" style="width:{width_px}px;height:1200px;border:0"></iframe>
+<script>
+const f = document.getElementById('f');
+f.onload = () => {{
+  const d = f.contentDocument;
+  const done = () => {{
+    const imgs = Array.from(d.images);
+    if (imgs.some(i => !i.complete)) {{ setTimeout(done, 50); return; }}
+    const lines = el => {{ const r = d.createRange(); r.selectNodeContents(el); return r.getClientRects().length; }};
+    const ids = Array.from(d.querySelectorAll('td.id'));
+    const cells = Array.from(d.querySelectorAll('#summary-table td, #differences-table td'));
+    const forest = d.querySelector('#forest img');
+    const out = {{
+      page_width: d.documentElement.scrollWidth,
+      wrapped_ids: ids.filter(e => lines(e) > 1).map(e => e.textContent),
+      narrow_cells: cells.filter(e => e.getBoundingClientRect().width < 40).length,
+      n_ids: ids.length,
+      forest_width: forest ? forest.getBoundingClientRect().width : 0,
+      forest_top: forest ? forest.getBoundingClientRect().top : -1,
+      headline_top: d.querySelector('#headline').getBoundingClientRect().top,
+    }};
+    const pre = document.createElement('pre'); pre.id = 'result'; pre.textContent = JSON.stringify(out);
+    document.body.appendChild(pre);
+  }};
+  done();
+}};
+</script></body></html>""")
+    base = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--allow-file-access-from-files",
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+        "--virtual-time-budget=15000",
+        "--hide-scrollbars",
+        f"--user-data-dir={tmp_path / 'profile'}",
+    ]
+    proc = subprocess.run([*base, "--dump-dom", harness.as_uri()], capture_output=True, text=True, timeout=60)
+    m = re.search(r'<pre id="result">(.*?)</pre>', proc.stdout, flags=re.S)
+    assert m, f"the page did not finish loading:\n{proc.stderr[-2000:]}"
+    import html
+
+    shot = tmp_path / "screenshot.png"
+    subprocess.run(
+        [*base, f"--window-size={width_px},1400", f"--screenshot={shot}", page.as_uri()],
+        capture_output=True,
+        timeout=60,
+    )
+    return {**json.loads(html.unescape(m.group(1))), "screenshot": shot}
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (apt-get install chromium; .ci/run does it)")
+def test_the_report_reads_at_a_normal_window_width(report, tmp_path):
+    """At 1280 px: no sideways scrolling, no identifier broken over lines, the figure first and wide enough."""
+    import matplotlib.image as mpimg
+
+    index, _ = report
+    got = _layout_at(index, tmp_path, 1280)
+    assert got["page_width"] <= 1280, got
+    assert got["n_ids"] > 50 and got["wrapped_ids"] == [], got["wrapped_ids"][:5]
+    assert got["narrow_cells"] == 0
+    assert got["forest_width"] >= 900 and got["headline_top"] < got["forest_top"] < 1400
+    img = mpimg.imread(got["screenshot"])
+    assert img.shape[1] == 1280 and img.std() > 0.05  # a real page, not a blank one
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium not installed (apt-get install chromium; .ci/run does it)")
+def test_the_layout_check_sees_a_page_too_wide_and_broken_identifiers(report, tmp_path):
+    index, _ = report
+    copy = tmp_path / "copy"
+    shutil.copytree(index.parent, copy)
+    page = copy / "index.html"
+    broken = "<style>td.id{white-space:normal!important;word-break:break-all;max-width:3rem}</style>"
+    page.write_text(page.read_text().replace("<body>", f'<body>{broken}<div style="width:2000px">wide</div>', 1))
+    got = _layout_at(page, tmp_path / "t", 1280)
+    assert got["page_width"] > 1280 and len(got["wrapped_ids"]) > 50

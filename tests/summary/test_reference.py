@@ -73,7 +73,11 @@ def test_every_quote_is_verbatim_in_the_dissertation_and_holds_its_number():
     text = normalise_text(DISSERTATION.read_text(encoding="utf-8"))
     for v in VALUES:
         assert normalise_text(v.quote) in text, f"{v.id}: quote not found in the dissertation"
-        if isinstance(v.value, (int, float)) and v.value != 0:
+        if v.derived is not None:
+            assert normalise_text(v.also_quote) in text, f"{v.id}: also_quote not found in the dissertation"
+            for term in v.derived.replace("-", " ").replace("+", " ").split():
+                assert term in v.quote + v.also_quote, f"{v.id}: {term} (of {v.derived}) not in its quotes"
+        elif isinstance(v.value, (int, float)) and v.value != 0:
             forms = {str(v.value), f"{v.value:g}", f"{v.value:.2f}", str(round(v.value * 1000))}
             assert any(f in v.quote for f in forms), f"{v.id}: {v.value} not in its quote"
 
@@ -106,6 +110,7 @@ def _entry(**over):
     e = {
         "id": "ch5.k",
         "chapter": 5,
+        "kind": "finding",
         "quantity": "K",
         "value": 3,
         "unit": "",
@@ -143,11 +148,11 @@ def test_comparison_table_lists_only_the_chapters_values_and_judges_them():
 
     values = load_reference_values()
     ch5 = [v.id for v in values if v.metric is not None and v.metric.chapter == "ch5"]
-    agree = comparison_table("ch5", {"chosen_k": 3}, profile="default")
+    agree = comparison_table("ch5", {"knn_test_accuracy": {"overall": 0.93}}, profile="default")
     assert list(agree["id"]) == ch5
-    assert agree.set_index("id").loc["ch5.chosen_k", "agrees"] == "yes"
-    differ = comparison_table("ch5", {"chosen_k": 5}, profile="default")
-    assert differ.set_index("id").loc["ch5.chosen_k", "agrees"] == "no"
+    assert agree.set_index("id").loc["ch5.knn_test_accuracy_percent", "agrees"] == "yes"
+    differ = comparison_table("ch5", {"knn_test_accuracy": {"overall": 0.80}}, profile="default")
+    assert differ.set_index("id").loc["ch5.knn_test_accuracy_percent", "agrees"] == "no"
     # values the metrics lack are reported as missing, never silently dropped
     assert (differ["agrees"] == "missing").sum() >= len(ch5) - 5
 

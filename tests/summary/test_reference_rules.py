@@ -14,6 +14,7 @@ def ref(value=3, *, kind="within_abs", path="x", unit="", profiles=None, metric_
         {
             "id": "ch5.test",
             "chapter": 5,
+            "kind": "info" if kind == "info" else "finding",
             "quantity": "q",
             "value": value,
             "unit": unit,
@@ -73,6 +74,7 @@ def test_within_sd_uses_the_dissertations_sd():
         {
             "id": "ch4.p",
             "chapter": 4,
+            "kind": "finding",
             "quantity": "q",
             "value": 0.9,
             "sd": 0.01,

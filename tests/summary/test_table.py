@@ -10,7 +10,7 @@ import pytest
 from analysis import paths
 from analysis.params import ParameterError, validate_section
 from analysis.summary import __main__ as cli
-from analysis.summary.table import build_rows, counts, failures, metrics_of, to_markdown
+from analysis.summary.table import build_rows, counts, metrics_of, to_markdown
 from tests.summary.fake_results import chapter_metrics, write_results
 
 
@@ -43,59 +43,53 @@ def test_chapters_that_have_not_run_show_as_not_run(tmp_path):
     assert status["ch3"] == status["ch6"] == {"not run"} and "not run" not in status["ch5"]
 
 
-def test_failures_allowed_missing_and_require_all(tmp_path):
-    m = chapter_metrics()
-    del m["ch5"]["knn_test_accuracy"]
-    results = write_results(tmp_path / "r", {k: m[k] for k in ("ch4", "ch5")})
+def test_markdown_shows_each_values_kind_and_status(results):
     rows = build_rows(results_dir=results)
-    bad = {r.ref.id for r in failures(rows, allowed={})}
-    assert bad == {"ch4.pcc_champ_ankle", "ch5.knn_test_accuracy_percent"}
-    assert {r.ref.id for r in failures(rows, allowed={"ch4.pcc_champ_ankle": "why"})} == {
-        "ch5.knn_test_accuracy_percent"
-    }
-    strict = {r.ref.id for r in failures(rows, allowed={}, require_all=True)}
-    assert bad < strict and any(i.startswith("ch3.") for i in strict)
-    md = to_markdown(rows, allowed={"ch4.pcc_champ_ankle": "synthetic CHAMP is smoother"})
-    assert "no (known: synthetic CHAMP is smoother)" in md
+    md = to_markdown(rows, statuses={"ch4.pcc_champ_ankle": "unexplained"})
+    line = next(x for x in md.splitlines() if x.startswith("| ch4.pcc_champ_ankle |"))
+    assert "| finding |" in line and "| unexplained |" in line
+    assert "| calibration |" in next(x for x in md.splitlines() if x.startswith("| ch4.rom_flat_knee_deg |"))
 
 
 def test_summary_metrics_are_deterministic_and_follow_the_inputs(results):
     a = metrics_of(build_rows(results_dir=results))
     assert a == metrics_of(build_rows(results_dir=results))
     json.dumps(a)
-    assert a["this_run"]["ch5.chosen_k"] == 3 and a["agreement"]["ch5.chosen_k"] == "yes"
+    assert (
+        a["this_run"]["ch5.knn_test_accuracy_percent"] == 93
+        and a["agreement"]["ch5.knn_test_accuracy_percent"] == "yes"
+    )
     m = copy.deepcopy(chapter_metrics())
-    m["ch5"]["chosen_k"] = 4
+    m["ch5"]["knn_test_accuracy"]["overall"] = 0.8
     b = metrics_of(build_rows(results_dir=write_results(results.parent / "other", m)))
-    assert b["agreement"]["ch5.chosen_k"] == "no" and b["n_disagree"] == a["n_disagree"] + 1
+    assert b["agreement"]["ch5.knn_test_accuracy_percent"] == "no" and b["n_disagree"] == a["n_disagree"] + 1
 
 
-def test_check_command_exit_codes(results, monkeypatch, capsys):
+def test_check_command_exit_codes(results, monkeypatch, capsys, tmp_path):
+    from analysis.reference import differences as known
+
+    empty = tmp_path / "none.yaml"
+    empty.write_text("differences: []\n")
+    monkeypatch.setattr(known, "DIFFERENCES_FILE", empty)
     monkeypatch.setattr(paths, "RESULTS_DIR", results)
     assert cli.main(["check", "--profile", "default"]) == 1
     err = capsys.readouterr().err
-    assert "FAIL ch4.pcc_champ_ankle: no" in err
+    assert "FAIL ch4.pcc_champ_ankle:" in err and "differs without a known difference" in err
     m = chapter_metrics()
     m["ch4"]["pcc"]["champ"]["ankle"] = {"mean": 0.84, "std": 0.01}
     write_results(results, m)
     assert cli.main(["check", "--profile", "default"]) == 0
+    assert "findings reproduced on the default profile" in capsys.readouterr().out
     write_results(results, {"ch3": {}})  # a chapter that stopped writing its values
     assert cli.main(["check", "--profile", "default"]) == 1
     assert "missing" in capsys.readouterr().err
 
 
-def test_params_refuse_unknown_ids_and_empty_reasons(results, monkeypatch, capsys):
-    assert validate_section("summary", {"allowed_disagreements": {"ch5.chosen_k": "K=4 here"}}, profile="smoke")
+def test_summary_params_have_no_list_of_excuses_any_more():
+    with pytest.raises(ParameterError, match="allowed_disagreements"):
+        validate_section("summary", {"allowed_disagreements": {"ch5.chosen_k": "K=4 here"}}, profile="smoke")
     with pytest.raises(ParameterError, match="reason"):
-        validate_section("summary", {"allowed_disagreements": {"ch5.chosen_k": " "}}, profile="smoke")
-    monkeypatch.setattr(paths, "RESULTS_DIR", results)
-    real = validate_section
-    monkeypatch.setattr(
-        "analysis.params.validate_section",
-        lambda s, v, profile: real(s, {"allowed_disagreements": {"ch5.nope": "x"}}, profile=profile),
-    )
-    assert cli.main(["check", "--profile", "default"]) == 2
-    assert "unknown reference values ['ch5.nope']" in capsys.readouterr().err
+        validate_section("summary", {"nondeterministic": {"ch5.timings_s": " "}}, profile="smoke")
 
 
 def test_diff_command_finds_every_changed_value(tmp_path, capsys):

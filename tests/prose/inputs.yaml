@@ -1,0 +1,7 @@
+# Numbers with a result unit in prose that are inputs although no parameter or reference value holds them
+# (file -> phrase -> why it is an input). tests/prose/test_prose.py fails on a phrase that is no longer there.
+docs/reviewer_guide.md:
+  "99 / 100 / 97 %": "the per-class recalls of the dissertation's printed Table 5.1 (256/258, 18/18, 33/34), a dissertation value"
+  "2.22 s": "the mean of the base model's column of the dissertation's Table 6.2, a dissertation value"
+docs/synthetic_patterns.md:
+  "(1.7° for the sprint": "the truncation error that justified the 12-harmonic design parameter (a design note, not a run result)"
