@@ -8,7 +8,10 @@ loads. :mod:`analysis.coordination.model` holds the network, the scalers and tha
 rolling windows (:mod:`~analysis.coordination.windows`). The experiments of section 4.2.7 are in
 :mod:`~analysis.coordination.experiments`, :mod:`~analysis.coordination.chapter`,
 :mod:`~analysis.coordination.search` (Ray Tune) and :mod:`~analysis.coordination.realmocap`, the figures in
-:mod:`~analysis.coordination.plots`; see ``docs/coordination.md``.
+:mod:`~analysis.coordination.plots`. The statistics (over held-out subjects, Holm families) are in
+:mod:`~analysis.coordination.summary` and :mod:`~analysis.coordination.metrics`, the convergence evidence in
+:mod:`~analysis.coordination.convergence`, the notebook's tables and sentences in
+:mod:`~analysis.coordination.report`; see ``docs/coordination.md``.
 
 ``run`` and ``CoordinationResult`` are imported on first use, so that the real-time chapter, which needs only
 :mod:`~analysis.coordination.model`, does not load the experiments, the statistics and matplotlib.

@@ -7,9 +7,11 @@ loads (``data/processed/models/coordination_default.pt``), then runs the experim
 Each ``experiment_*`` function takes the loaded :class:`~analysis.coordination.experiments.Cohort` and the
 validated ``coordination`` parameters and returns a results table (one row per repeat, activity and joint;
 :data:`~analysis.coordination.experiments.RESULT_COLUMNS` plus the experiment's factor column).
-:meth:`CoordinationResult.metrics` is ``results/ch4/metrics.json`` (built by :func:`chapter_metrics`),
-:meth:`CoordinationResult.figures` the chapter's figures (:mod:`analysis.coordination.plots`). The comparison
-with the dissertation is :func:`analysis.reference.comparison_table` (``"ch4"``): no dissertation value is here.
+:meth:`CoordinationResult.metrics` is ``results/ch4/metrics.json`` (built by
+:func:`~analysis.coordination.metrics.chapter_metrics`: every test over held-out subjects, families
+Holm-adjusted), :meth:`CoordinationResult.figures` the chapter's figures (:mod:`analysis.coordination.plots`).
+The comparison with the dissertation is :func:`analysis.reference.comparison_table` (``"ch4"``): no
+dissertation value is here.
 
 Examples
 --------
@@ -31,10 +33,10 @@ import numpy as np
 import pandas as pd
 
 from .. import chapters, paths
-from . import plots, realmocap, search
+from . import plots, realmocap, report, search
 from .experiments import MEASURES, RESULT_COLUMNS, Cohort, find_transition, fit_default_model, load_cohort, run_repeats
+from .metrics import chapter_metrics, joint_mean
 from .model import INPUT_SETS, ModelArtifact
-from .summary import activity_tests, compare, level_tests, mean_by, summarise
 
 if TYPE_CHECKING:
     from .params import CoordinationParams
@@ -123,7 +125,8 @@ def experiment_data(
     """Experiment 3 on stairs: number of training subjects, and percent of each subject's data.
 
     Returns (by subjects: column ``n_subjects``; by percent: column ``percent``). A level equal to all the
-    training subjects at 100 % is trained once and shared. A cohort with a single stairs subject (nothing left
+    training subjects at 100 % is trained once and shared (columns ``train_subjects`` and ``train_percent``
+    name the model a row comes from). A cohort with a single stairs subject (nothing left
     to train on once it is held out) gives two empty tables.
     """
     stairs = cohort.index["group"] == "stairs"
@@ -144,7 +147,7 @@ def experiment_data(
                 percent=pct,
                 **_common(P, progress),
             )
-            cache[key] = res
+            cache[key] = res.assign(train_subjects=key[0], train_percent=key[1])
         return cache[key]
 
     too_many = [n for n in P.data_subjects if n > n_available]
@@ -174,12 +177,6 @@ def experiment_baselines(cohort: Cohort, P: CoordinationParams, *, progress: boo
         )
         tables.append(res.assign(model=kind))
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
-
-
-def joint_mean(results: pd.DataFrame, measure: str = "rmse_deg") -> pd.DataFrame:
-    """Per repeat and activity, the mean over the predicted joints (joint = ``mean``)."""
-    g = results.groupby(["repeat", "activity"], sort=False)[measure].mean().reset_index()
-    return g.assign(joint="mean")
 
 
 def transition_example(
@@ -227,131 +224,6 @@ def transition_example(
             "labels": labels.reindex(pred.index[sel], method="nearest"),
         }
     return None
-
-
-def _tost_on_mean(a: pd.DataFrame, b: pd.DataFrame, P: CoordinationParams) -> dict[str, Any]:
-    out = compare(joint_mean(a), joint_mean(b), tost_bounds=(P.tost_low_deg, P.tost_high_deg), alpha=P.alpha)
-    return {act: v["mean"] for act, v in out.items()}
-
-
-def chapter_metrics(
-    P: CoordinationParams,
-    *,
-    exp1: pd.DataFrame,
-    exp1_subject: pd.DataFrame | None,
-    sensors: pd.DataFrame,
-    ablation: pd.DataFrame,
-    by_n: pd.DataFrame,
-    by_p: pd.DataFrame,
-    baselines: pd.DataFrame,
-    search: pd.DataFrame | None,
-    best: Mapping[str, Any] | None,
-    real: pd.DataFrame | None,
-    real_info: Mapping[str, Any] | None,
-    model_meta: Mapping[str, Any],
-    data_source: str,
-) -> dict[str, Any]:
-    """The ``results/ch4/metrics.json`` mapping (keys as the issue and ``analysis/reference`` read them)."""
-    s1 = summarise(exp1, MEASURES)
-    m: dict[str, Any] = {k: s1[k] for k in MEASURES}
-    m["data_source"] = data_source
-    m["n_repeats"] = int(exp1["repeat"].nunique())
-    m["activity_tests"] = {meas: activity_tests(exp1, meas) for meas in ("rmse_deg", "pcc")}
-    m["champ_vs_flat"] = {
-        meas: compare(exp1[exp1.activity == "champ"], exp1[exp1.activity == "flat"], meas, match_activity=False).get(
-            "champ", {}
-        )
-        for meas in ("rmse_deg", "pcc")
-    }
-    if exp1_subject is not None and len(exp1_subject):
-        m["validation_subject"] = {k: summarise(exp1_subject, MEASURES)[k] for k in ("rmse_deg", "pcc")}
-    m["lower_limb"] = {k: summarise(sensors, MEASURES)[k] for k in ("rmse_deg", "pcc")}
-    m["sensor_tost"] = _tost_on_mean(sensors, exp1, P)
-    m["sensor_tost_by_joint"] = compare(sensors, exp1, tost_bounds=(P.tost_low_deg, P.tost_high_deg), alpha=P.alpha)
-    with_knee = ablation[ablation.joint == "ankle"]
-    without = exp1[exp1.joint == "ankle"]
-    tests = compare(without, with_knee)
-    abl = {}
-    for act in sorted(with_knee["activity"].unique()):
-        a = without[without.activity == act]["rmse_deg"].to_numpy()
-        b = with_knee[with_knee.activity == act]["rmse_deg"].to_numpy()
-        abl[act] = {
-            "rmse_without_knee_deg": float(a.mean()),
-            "rmse_with_knee_deg": float(b.mean()),
-            "delta_rmse_deg": float(a.mean() - b.mean()),
-            "test": tests.get(act, {}).get("ankle", {}),
-        }
-    m["ablation_no_knee"] = abl
-    if len(by_n) and len(by_p):
-        m["data_subjects"] = _level_summary(by_n, "n_subjects")
-        m["data_subjects_by_joint"] = mean_by(by_n, "n_subjects")
-        m["data_subjects_tests"] = level_tests(
-            _mean_over_joints(by_n, "n_subjects"), "n_subjects", min(P.data_subjects), alpha=P.alpha
-        )
-        m["data_percent"] = _level_summary(by_p, "percent")
-        m["data_percent_by_joint"] = mean_by(by_p, "percent")
-        m["data_percent_tost"] = level_tests(
-            _mean_over_joints(by_p, "percent"),
-            "percent",
-            max(P.data_percent),
-            tost_bounds=(P.tost_low_deg, P.tost_high_deg),
-            alpha=P.alpha,
-        )
-    else:
-        m["data_skipped"] = "the cohort has a single stairs subject: nothing trains once it is held out"
-    if len(baselines):
-        m["baselines"] = {kind: summarise(g, ("rmse_deg", "pcc")) for kind, g in baselines.groupby("model")}
-        m["baselines"]["lstm"] = {k: s1[k] for k in ("rmse_deg", "pcc")}
-    if search is not None:
-        m["hyperparameters_best"] = dict(best or {})
-        m["search"] = {
-            "n_settings": int(len(search)),
-            "best_val_rmse_deg": float(search["val_rmse_deg"].min()),
-            "settings": search.to_dict("records"),
-        }
-    if real is not None:
-        m["real_mocap"] = {
-            "data_source": "real public mocap",
-            **{
-                c: {
-                    "rmse_deg": summarise(g, ["rmse_deg"])["rmse_deg"],
-                    "pcc": summarise(g, ["pcc"])["pcc"],
-                    **dict((real_info or {}).get(c, {})),
-                }
-                for c, g in real.groupby("collection")
-            },
-        }
-    m["default_model"] = {
-        k: model_meta[k]
-        for k in ("best_epoch", "best_val_rmse_deg", "n_train_windows", "train_seconds", "subjects")
-        if k in model_meta
-    }
-    return _plain(m)
-
-
-def _mean_over_joints(results: pd.DataFrame, level: str) -> pd.DataFrame:
-    g = results.groupby(["repeat", level, "activity"], sort=False)["rmse_deg"].mean().reset_index()
-    return g.assign(joint="mean")
-
-
-def _level_summary(results: pd.DataFrame, level: str) -> dict[str, dict[str, float]]:
-    """``{level: {mean, std}}`` of the stairs RMSE averaged over the joints (per repeat first)."""
-    out = {}
-    for lv, g in results.groupby(level, sort=True):
-        v = g.groupby("repeat")["rmse_deg"].mean().to_numpy(float)
-        out[f"{lv:g}"] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0, "n": len(v)}
-    return out
-
-
-def _plain(obj: Any) -> Any:
-    """JSON-friendly copy (numpy scalars to Python, tuples to lists, NaN kept as float)."""
-    if isinstance(obj, Mapping):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj
 
 
 #: The ankle (sagittal): the joint of the transition example (experiment 5).
@@ -511,7 +383,11 @@ class CoordinationResult(chapters.ChapterResult):
         return _Figures(builders)
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        """The tables the notebook shows, by name (``validation`` only with ``compare_validation_subject``)."""
+        """The tables the notebook shows, by name (``validation`` only with ``compare_validation_subject``).
+
+        The statistics tables (``activity_tests``, ``sensor_tost``, ``data_tests``, ``knee_ablation``) come from
+        :func:`analysis.coordination.report.stats_tables`: one row per test, with its ``unit`` of analysis.
+        """
         P, m, order = self.params, self.metrics(), self.order
         idx = self.cohort.index
         out: dict[str, pd.DataFrame] = {
@@ -521,45 +397,8 @@ class CoordinationResult(chapters.ChapterResult):
             "by_activity": self.exp1.groupby(["activity", "joint"])[list(MEASURES)]
             .agg(["mean", "std"])
             .reindex(order, level=0),
-            "activity_tests": pd.DataFrame(
-                [
-                    {"measure": meas, "joint": joint, **r}
-                    for meas in ("rmse_deg", "pcc")
-                    for joint, tests in m["activity_tests"][meas].items()
-                    for r in tests
-                ]
-            ),
-            "sensor_tost": pd.DataFrame(
-                [
-                    {
-                        "activity": a,
-                        **{k: r.get(k) for k in ("mean_diff", "p_lower", "p_upper", "ci90", "equivalent", "skipped")},
-                    }
-                    for a, r in m["sensor_tost"].items()
-                ]
-            ),
-            "data_tests": pd.DataFrame(
-                [
-                    {
-                        "comparison": k,
-                        **{
-                            f: v["mean"].get(f)
-                            for f in ("test", "mean_diff", "p", "d_z", "p_lower", "p_upper", "equivalent", "skipped")
-                        },
-                    }
-                    for k, v in {**m.get("data_subjects_tests", {}), **m.get("data_percent_tost", {})}.items()
-                ]
-            ),
-            "knee_ablation": pd.DataFrame(
-                [
-                    {
-                        "activity": a,
-                        "delta_rmse_deg": r["delta_rmse_deg"],
-                        **{f: r["test"].get(f) for f in ("mean_diff", "t", "p", "d_z", "skipped")},
-                    }
-                    for a, r in m["ablation_no_knee"].items()
-                ]
-            ),
+            **report.stats_tables(m),
+            "convergence": report.convergence_table(m),
             "baselines": pd.concat([self.exp1.assign(model="lstm"), self.baselines])
             .groupby(["model", "activity", "joint"])["rmse_deg"]
             .mean()

@@ -5,7 +5,11 @@ trial, plus the index with each trial's activity group). :func:`run_repeats` tra
 one model per repeat (repeat ``r``: held-out subjects rotated by ``r``, seed
 ``seed + r``) and returns one row per repeat, activity group and predicted joint
 with the outcome measures of section 4.2.7: RMSE (deg), Pearson correlation, the
-range of motion of the measured angle and the RMSE as a percentage of it.
+range of motion of the measured angle and the RMSE as a percentage of it. Each row
+names its held-out test ``subject`` (repeats cycle through a group's subjects, so
+repeats are not independent: the statistics average them per subject first, see
+:mod:`~analysis.coordination.summary`) and the model's convergence (``best_epoch``,
+``last_epoch``, ``still_improving``: :mod:`~analysis.coordination.convergence`).
 
 Examples
 --------
@@ -30,6 +34,7 @@ from tqdm.auto import tqdm
 
 from ..io.interim import InterimDataset
 from .baselines import fit_linear, fit_mlp
+from .convergence import model_convergence
 from .model import INPUT_SETS, TARGET_CHANNELS, Channel, ModelArtifact
 from .splits import ACTIVITY_GROUPS, Part, Split, activity_group, check_no_leakage, subject_split
 from .training import EvalScaling, fit_coordination_model, predict_trial
@@ -38,8 +43,20 @@ from .training import EvalScaling, fit_coordination_model, predict_trial
 JOINT_NAMES: dict[Channel, str] = {("jRightKnee", "Sagittal"): "knee", ("jRightAnkle", "Sagittal"): "ankle"}
 #: Outcome measures, in the order they are reported.
 MEASURES: tuple[str, ...] = ("rmse_deg", "pcc", "rom_deg", "percent_rom_error")
-#: Columns of a results table of :func:`run_repeats`.
-RESULT_COLUMNS: tuple[str, ...] = ("repeat", "activity", "joint", *MEASURES, "n_frames", "best_val_rmse_deg")
+#: The convergence columns of a results table (:func:`analysis.coordination.convergence.model_convergence`).
+CONVERGENCE_COLUMNS: tuple[str, ...] = ("best_epoch", "last_epoch", "still_improving")
+#: Columns of a results table of :func:`run_repeats` (``subject``: the held-out test subject of that activity
+#: group in that repeat).
+RESULT_COLUMNS: tuple[str, ...] = (
+    "repeat",
+    "activity",
+    "subject",
+    "joint",
+    *MEASURES,
+    "n_frames",
+    "best_val_rmse_deg",
+    *CONVERGENCE_COLUMNS,
+)
 
 
 @dataclass
@@ -277,13 +294,26 @@ def run_repeats(
             art, cohort, split.test, eval_input_scaling=eval_input_scaling, keep_predictions=keep_predictions, net=net
         )
         table.insert(0, "repeat", r)
+        table.insert(2, "subject", table["activity"].map(held_out_subjects(cohort, split)))
         table["best_val_rmse_deg"] = art.meta["best_val_rmse_deg"]
+        for k, v in model_convergence(art.meta).items():
+            table[k] = v
         tables.append(table)
         if keep_predictions:
             kept[r] = {"split": split, "predictions": preds}
         if on_model is not None:
             on_model(r, art, split)
     return pd.concat(tables, ignore_index=True)[list(RESULT_COLUMNS)], kept
+
+
+def held_out_subjects(cohort: Cohort, split: Split) -> dict[str, str]:
+    """``{activity group: its held-out test subject}`` of a split (one per group, :func:`subject_split`)."""
+    out: dict[str, str] = {}
+    for p in split.test:
+        g, s = cohort.index.at[p.row, "group"], str(cohort.index.at[p.row, "subject"])
+        if out.setdefault(g, s) != s:
+            raise ValueError(f"activity group {g!r} has two held-out subjects ({out[g]!r}, {s!r})")
+    return out
 
 
 def fit_default_model(

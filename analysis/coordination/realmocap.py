@@ -7,6 +7,13 @@ to one rate so that a window spans the same time as in the synthetic cohort. Fil
 (``style`` for Bandai Namco, ``subject`` for CMU): the groups are dealt into folds, each fold tests once; the
 last fifth (in time) of every training trial validates. Results are per activity of the collection.
 
+Only the CMU split leaves subjects out. The Bandai Namco set was performed by three professional actors and
+its files carry no actor id (``data/external/public_mocap/README.md``), so leaving styles out is *not*
+leave-subject-out: the same actors are in the training and the test folds, and its errors measure
+generalisation to unseen styles of familiar performers, not to unseen people. Each row also records the
+fold model's convergence (``best_epoch``, ``last_epoch``, ``still_improving``;
+:mod:`~analysis.coordination.convergence`).
+
 Examples
 --------
 >>> import numpy as np, pandas as pd
@@ -29,6 +36,7 @@ import pandas as pd
 
 from ..io.constants import PLANES, TIME_INDEX
 from ..io.interim import InterimDataset
+from .convergence import model_convergence
 from .experiments import Cohort, evaluate
 from .model import TARGET_CHANNELS
 from .splits import Part
@@ -88,7 +96,10 @@ def available_channels(frames: Sequence[pd.DataFrame]) -> tuple[list[tuple[str, 
 def run_collection(
     cohort: Cohort, *, n_folds: int, training: Mapping[str, Any], seed: int = 0, val_fraction: float = 0.2
 ) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Leave-groups-out folds over one collection; one row per fold, activity and joint, and a description."""
+    """Leave-groups-out folds over one collection; one row per fold, activity and joint, and a description.
+
+    A group is what ``fold_group`` holds (a style for Bandai Namco: not a subject, see the module docstring).
+    """
     inputs, targets = available_channels(cohort.frames)
     if not targets:
         raise ValueError("the collection has neither the right knee nor the right ankle")
@@ -117,6 +128,8 @@ def run_collection(
         table, _ = evaluate(art, cohort, [Part(i) for i in test_rows])
         table.insert(0, "fold", k)
         table["test_groups"] = ", ".join(sorted(g for g, f in folds.items() if f == k))
+        for key, v in model_convergence(art.meta).items():
+            table[key] = v
         tables.append(table)
     if not tables:
         raise ValueError("no fold has both training and test files")

@@ -48,6 +48,12 @@ def cohort():
 def test_run_repeats_table(cohort):
     res, kept = run_repeats(cohort, repeats=2, training=TRAIN, keep_predictions=True)
     assert list(res.columns) == list(RESULT_COLUMNS)
+    # each row names the held-out test subject of its activity group in its repeat
+    for r in (0, 1):
+        held = {cohort.index.at[p.row, "group"]: cohort.index.at[p.row, "subject"] for p in kept[r]["split"].test}
+        rows = res[res.repeat == r]
+        assert (rows["subject"] == rows["activity"].map(held)).all()
+    assert (res["last_epoch"] == TRAIN["epochs"]).all() and (res["best_epoch"] <= res["last_epoch"]).all()
     assert len(res) == 2 * 3 * 2 and set(res.activity) == {"flat", "stairs", "champ"}
     assert res[["rmse_deg", "rom_deg", "percent_rom_error"]].notna().all().all()
     assert set(kept) == {0, 1} and kept[0]["split"].test_subjects != kept[1]["split"].test_subjects
@@ -85,11 +91,21 @@ def test_linear_baseline_recovers_a_linear_map():
 
 
 def test_summaries_skip_tests_without_pairs():
-    t = pd.DataFrame({"repeat": [0], "activity": ["flat"], "joint": ["knee"], "rmse_deg": [4.0]})
+    t = pd.DataFrame({"repeat": [0], "activity": ["flat"], "subject": ["S1"], "joint": ["knee"], "rmse_deg": [4.0]})
     assert "skipped" in compare(t, t)["flat"]["knee"]
-    lv = pd.DataFrame({"repeat": [0, 1, 0, 1], "n": [1, 1, 3, 3], "joint": "mean", "rmse_deg": [6.0, 6.5, 5.0, 5.2]})
+    lv = pd.DataFrame(
+        {
+            "repeat": [0, 1, 0, 1],
+            "subject": ["A", "B", "A", "B"],
+            "n": [1, 1, 3, 3],
+            "joint": "mean",
+            "rmse_deg": [6.0, 6.5, 5.0, 5.2],
+        }
+    )
     r = level_tests(lv, "n", 1)["3_vs_1"]["mean"]
-    assert r["test"] == "paired t-test" and r["mean_diff"] == pytest.approx(-1.15)
+    assert r["test"] == "paired t-test" and r["mean_diff"] == pytest.approx(-1.15) and r["n"] == 2
+    # two repeats of one held-out subject are one unit: no test
+    assert "skipped" in level_tests(lv.assign(subject="A"), "n", 1)["3_vs_1"]["mean"]
 
 
 def _chapter_params(**extra):
