@@ -6,9 +6,11 @@ The chapter is one call: :func:`run` (``params``: the validated ``modes`` sectio
 
 ``labels`` holds the hand-over contract with Chapter 6 (column names, reader,
 writer); ``cycles`` segments trials and attaches manual labels; ``clustering``
-runs HAC and k-medoids with the criteria for K; ``evaluation`` names clusters
-and scores them; ``mocap`` clusters the real public mocap; ``chapter`` runs it
-all; ``plots`` draws the figures.
+runs HAC and k-medoids with the criteria for K; ``evaluation`` names clusters,
+scores them and tests their features (per cycle, descriptive; per subject);
+``diagnostics`` says where the labels disagree and how far subjects differ;
+``mocap`` clusters the real public mocap; ``chapter`` runs it all; ``plots``
+draws the figures; ``report`` builds the notebook's result sentences from the metrics.
 
 ``run`` and ``ModesResult`` are imported on first use, so that Chapter 6, which
 needs only :mod:`analysis.modes.labels`, does not load the clustering and matplotlib.

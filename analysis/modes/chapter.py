@@ -25,6 +25,7 @@ from . import labels as L
 from . import plots
 from .clustering import ClusterScan, distance_matrix
 from .cycles import TERRAIN, CycleSet, attach_manual_labels, extract_cycles, segmentation_match, subject_roles
+from .diagnostics import error_breakdown, feature_spread, terrain_boundary, terrain_counts_by_cluster
 from .evaluation import (
     accuracy_report,
     confusion_matrix,
@@ -32,6 +33,7 @@ from .evaluation import (
     external_sample,
     kinematic_anova,
     match_clusters,
+    per_subject_anova,
     split_knn,
 )
 from .mocap import cluster_public_mocap
@@ -80,7 +82,18 @@ class ModesResult(chapters.ChapterResult):
     knn, knn_confusion
         Split -> accuracy report / confusion matrix of the KNN labelling of the unseen subjects.
     anova, tukey
-        K -> feature -> test result.
+        K -> feature -> test result over cycles (descriptive: the clusters were formed on these cycles).
+    anova_per_subject
+        K -> feature -> repeated-measures ANOVA over the training subjects (per-cluster means) with
+        paired post hoc tests (:func:`~analysis.modes.evaluation.per_subject_anova`).
+    feature_spread
+        Feature -> between- and within-subject standard deviation over the whole cohort
+        (:func:`~analysis.modes.diagnostics.feature_spread`).
+    error_analysis
+        ``external`` / ``test`` / ``new_building`` -> agreement per terrain and per position
+        (:func:`~analysis.modes.diagnostics.error_breakdown`).
+    terrain_clusters
+        K -> cluster name -> ground-truth terrain -> training cycles (the K values of :attr:`anova`).
     segmentation
         Peaks of the reference joint against the heel strikes (with ``per_trial``).
     timings_s
@@ -111,6 +124,10 @@ class ModesResult(chapters.ChapterResult):
     timings_s: dict[str, float] = field(default_factory=dict)
     dtw: dict | None = None
     mocap: dict | None = None
+    anova_per_subject: dict[int, dict] = field(default_factory=dict)
+    feature_spread: dict[str, dict] = field(default_factory=dict)
+    error_analysis: dict[str, dict] = field(default_factory=dict)
+    terrain_clusters: dict[int, dict] = field(default_factory=dict)
 
     @property
     def metrics_data_source(self) -> str:
@@ -213,6 +230,10 @@ class ModesResult(chapters.ChapterResult):
             "knn_new_building_accuracy": self.knn.get(L.SPLIT_NEW_BUILDING),
             "anova": {str(k): v for k, v in self.anova.items()},
             "tukey": {str(k): v for k, v in self.tukey.items()},
+            "anova_per_subject": {str(k): v for k, v in self.anova_per_subject.items()},
+            "feature_spread": self.feature_spread,
+            "error_analysis": self.error_analysis,
+            "terrain_by_cluster": {str(k): v for k, v in self.terrain_clusters.items()},
             "segmentation_match": {k: v for k, v in self.segmentation.items() if k != "per_trial"},
             "timings_s": self.timings_s,
         }
@@ -352,6 +373,14 @@ def _segmentation_summary(cs: CycleSet, truth_of, reference_side: str) -> dict:
     }
 
 
+def _name_clusters(labels: np.ndarray, ext: np.ndarray, manual: np.ndarray) -> dict[int, str]:
+    """Cluster -> name, matched on the external sample; a cluster with no cycle in the sample is ``mode_<k>``."""
+    names = match_clusters(labels[ext], manual[ext])
+    for c in np.unique(labels):
+        names.setdefault(int(c), L.extra_mode_name(int(c)))
+    return dict(sorted(names.items()))
+
+
 def run(params: ModesParams, *, progress: bool | None = None, interim_root: str | Path | None = None) -> ModesResult:
     """Run the chapter's analysis with the validated ``modes`` parameters.
 
@@ -399,12 +428,16 @@ def run(params: ModesParams, *, progress: bool | None = None, interim_root: str 
         raise ValueError(f"chosen_k {chosen_k} is outside k_min..k_max {ks[0]}..{ks[-1]}")
 
     ext = external_sample(int(train.sum()), P.n_external, P.seed)
-    names = {k: match_clusters(scan.labels_["hac"][k][ext], manual_tr[ext]) for k in ks}
+    names = {k: _name_clusters(scan.labels_["hac"][k], ext, manual_tr) for k in ks}
     hac = scan.labels_["hac"][chosen_k]
     pred_ext = np.array([names[chosen_k][int(c)] for c in hac[ext]])
     external = accuracy_report(manual_tr[ext], pred_ext)
     external["n_sample"] = int(ext.size)
     confusion = confusion_matrix(manual_tr[ext], pred_ext)
+
+    terrain = cs.table[TERRAIN].to_numpy().astype(str)
+    boundary = terrain_boundary(cs.table)
+    errors = {"external": error_breakdown(terrain[train][ext], manual_tr[ext], pred_ext, boundary[train][ext])}
 
     clusters = np.full(len(cs), -1, dtype=int)
     clusters[train] = hac
@@ -417,13 +450,20 @@ def run(params: ModesParams, *, progress: bool | None = None, interim_root: str 
             actual = cs.table.loc[m, L.MANUAL_LABEL].to_numpy().astype(str)
             knn[split] = accuracy_report(actual, pred)
             knn_conf[split] = confusion_matrix(actual, pred)
+            errors[split] = error_breakdown(terrain[m], actual, pred, boundary[m])
 
-    feats = cycle_features(Xtr, stance_window_pct=tuple(P.stance_window_pct))
-    anova, tukey = {}, {}
+    feats_all = cycle_features(X, stance_window_pct=tuple(P.stance_window_pct))
+    feats = feats_all[train].reset_index(drop=True)
+    spread = feature_spread(feats_all, subjects, cs.table[L.MANUAL_LABEL].to_numpy())
+    anova, tukey, anova_subj, terrain_clusters = {}, {}, {}, {}
     for k in sorted({chosen_k, *P.pattern_ks}):
         if k in ks:
             groups = [names[k][int(c)] for c in scan.labels_["hac"][k]]
             anova[k], tukey[k] = kinematic_anova(feats, groups, alpha=P.alpha)
+            anova_subj[k] = per_subject_anova(
+                feats, groups, subjects[train], alpha=P.alpha, family=f"ch5.anova_per_subject.k{k}"
+            )
+            terrain_clusters[k] = terrain_counts_by_cluster(names[k], scan.labels_["hac"][k], terrain[train])
     timings["evaluation"] = time.perf_counter() - t1 - timings["clustering"]
 
     res = ModesResult(
@@ -445,6 +485,10 @@ def run(params: ModesParams, *, progress: bool | None = None, interim_root: str 
         tukey,
         segmentation,
         timings,
+        anova_per_subject=anova_subj,
+        feature_spread=spread,
+        error_analysis=errors,
+        terrain_clusters=terrain_clusters,
     )
     if P.dtw:
         t2 = time.perf_counter()

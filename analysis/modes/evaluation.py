@@ -8,10 +8,12 @@ Examples
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+from scipy.integrate import IntegrationWarning
 from scipy.optimize import linear_sum_assignment
 
 from .. import stats
@@ -174,16 +176,122 @@ def cycle_features(cycles: np.ndarray, *, stance_window_pct: tuple[float, float]
     )
 
 
+#: ``use`` and ``unit`` of the per-cycle ANOVA and Tukey HSD (:func:`kinematic_anova`).
+DESCRIPTIVE_LABEL: dict[str, str] = {
+    "use": "descriptive",
+    "unit": "cycles (clusters formed on these features; not an inferential test)",
+}
+#: ``use`` and ``unit`` of the per-subject repeated-measures ANOVA (:func:`per_subject_anova`).
+PER_SUBJECT_LABEL: dict[str, str] = {"use": "inferential", "unit": "subjects (mean over cycles per cluster)"}
+#: Fewest complete subjects :func:`per_subject_anova` tests (two leave the sphericity estimate undefined).
+MIN_SUBJECTS = 3
+
+
 def kinematic_anova(features: pd.DataFrame, groups: Sequence, *, alpha: float = 0.05) -> tuple[dict, dict]:
     """One-way ANOVA across clusters for each feature, then Tukey HSD (both via :mod:`analysis.stats`).
 
+    Descriptive only: the clusters were formed on the same cycles' curves these
+    features summarise (the test is circular), and the cycles of one subject are
+    repeated measures, not independent samples. Every result (the ANOVA dict
+    and each Tukey row) carries :data:`DESCRIPTIVE_LABEL` (``use``, ``unit``);
+    :func:`per_subject_anova` is the test over subjects.
+
     Returns ``(anova, tukey)``: ``feature -> result dict`` and ``feature -> list
     of pair rows``.
+
+    Examples
+    --------
+    >>> f = pd.DataFrame({"x": [0.0, 0.1, 0.2, 5.0, 5.1, 5.3]})
+    >>> anova, tukey = kinematic_anova(f, ["a", "a", "a", "b", "b", "b"])
+    >>> anova["x"]["use"], tukey["x"][0]["use"], anova["x"]["n"]
+    ('descriptive', 'descriptive', 6)
     """
     data = features.copy()
     data["group"] = [str(g) for g in groups]
     anova, tukey = {}, {}
     for f in features.columns:
-        anova[f] = stats.anova_oneway(data, dv=f, between="group")
-        tukey[f] = stats.tukey_hsd(data, dv=f, between="group", alpha=alpha).to_dict("records")
+        anova[f] = {**stats.anova_oneway(data, dv=f, between="group"), **DESCRIPTIVE_LABEL}
+        rows = stats.tukey_hsd(data, dv=f, between="group", alpha=alpha).to_dict("records")
+        tukey[f] = [{**r, **DESCRIPTIVE_LABEL} for r in rows]
     return anova, tukey
+
+
+def per_subject_anova(
+    features: pd.DataFrame, groups: Sequence, subjects: Sequence[str], *, alpha: float = 0.05, family: str = "anova"
+) -> dict[str, dict]:
+    """Repeated-measures ANOVA over subjects of each feature's per-cluster mean, with paired post hoc tests.
+
+    Per subject, the mean of each feature over that subject's cycles in each
+    cluster (``groups``: the cluster of each row of ``features``); the subjects
+    that have cycles in every cluster enter :func:`analysis.stats.rm_anova`
+    (cluster = within factor), then :func:`analysis.stats.pairwise_paired`
+    (paired t-tests, Holm-adjusted within the feature). The features' ANOVAs
+    form one family (``family``), Holm-adjusted with
+    :func:`analysis.stats.adjust_family`. Fewer than :data:`MIN_SUBJECTS`
+    complete subjects, fewer than two clusters, no variation, or a test the
+    data leave undefined: the feature is ``{"skipped": reason, ...}``.
+
+    Returns
+    -------
+    dict
+        ``feature ->`` the :func:`~analysis.stats.rm_anova` dict plus
+        :data:`PER_SUBJECT_LABEL`, ``subjects`` (those tested), ``cluster_means``
+        (cluster -> mean over the tested subjects of their means), ``post_hoc``
+        (pair rows: ``A``, ``B``, ``mean_diff``, ``t``, ``dof``, ``p_unc``,
+        ``p_adj``, ``d_z``, ``d_av``, ``n``), ``post_hoc_adjust`` (``holm``) and
+        the family's ``p_holm``, ``significant_holm``, ``family``, ``family_size``.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> n = 60
+    >>> g = np.tile(["a", "b", "c"], n // 3)
+    >>> s = np.repeat(["S1", "S2", "S3", "S4"], n // 4)
+    >>> f = pd.DataFrame({"x": rng.normal(0, 1, n) + 5 * (g == "c")})
+    >>> r = per_subject_anova(f, g, s)["x"]
+    >>> r["n_subjects"], r["unit"], r["significant_holm"], len(r["post_hoc"])
+    (4, 'subjects (mean over cycles per cluster)', True, 3)
+    >>> per_subject_anova(f, g, ["S1"] * n)["x"]["skipped"]
+    'fewer than 3 subjects with cycles in every cluster (S1)'
+    """
+    groups = np.asarray([str(x) for x in groups])
+    subjects = np.asarray([str(x) for x in subjects])
+    levels = sorted(set(groups))
+    data = features.reset_index(drop=True).copy()
+    data["cluster"], data["subject"] = groups, subjects
+    present = data.groupby("subject")["cluster"].nunique()
+    complete = sorted(present.index[present == len(levels)])
+    base = {**PER_SUBJECT_LABEL, "subjects": complete}
+    reason = None
+    if len(levels) < 2:
+        reason = f"fewer than 2 clusters ({', '.join(levels)})"
+    elif len(complete) < MIN_SUBJECTS:
+        reason = f"fewer than {MIN_SUBJECTS} subjects with cycles in every cluster ({', '.join(complete) or 'none'})"
+    out: dict[str, dict] = {}
+    for f in features.columns:
+        if reason is not None:
+            out[f] = {"skipped": reason, **base}
+            continue
+        means = stats.subject_means(data[data["subject"].isin(complete)], f, ["cluster"], "subject")
+        if means.groupby("subject")[f].std(ddof=0).max() == 0:
+            out[f] = {"skipped": "no within-subject variation across clusters", **base}
+            continue
+        try:
+            with warnings.catch_warnings():  # pingouin's Bayes factor integral warns on very large t
+                warnings.simplefilter("ignore", IntegrationWarning)
+                r = stats.rm_anova(means, dv=f, within="cluster", subject="subject")
+                post = stats.pairwise_paired(means, dv=f, within="cluster", subject="subject", padjust="holm")
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as e:
+            out[f] = {"skipped": f"the test is undefined on these data ({type(e).__name__}: {e})", **base}
+            continue
+        if not np.isfinite(r["p"]):
+            out[f] = {"skipped": "non-finite F (no residual variation)", **base}
+            continue
+        out[f] = {
+            **r,
+            **base,
+            "cluster_means": {c: float(v) for c, v in means.groupby("cluster")[f].mean().items()},
+            "post_hoc": post.to_dict("records"),
+            "post_hoc_adjust": "holm",
+        }
+    return stats.adjust_family(out, family=family, alpha=alpha)

@@ -9,10 +9,11 @@ module                                          what
 :mod:`analysis.realtime.safety`                 range-of-motion clamp, rate limit, watchdog (hold, fault, recover)
 :mod:`analysis.realtime.actuator`               simulated OSL knee / ankle behind ``opensourceleg``'s ``ActuatorBase``
 :mod:`analysis.realtime.controller`             the control loop, frame log (parquet), clean shutdown
-:mod:`analysis.realtime.evaluation`             RMSE, cross-correlation lag, latency summary, noise augmentation, fault injection
+:mod:`analysis.realtime.evaluation`             RMSE, lag, covariate-shift gap, latency summary, noise augmentation, faults
 :mod:`analysis.realtime.experiments`            the chapter's experiments
 :mod:`analysis.realtime.chapter`                the entry point ``run(params) -> RealtimeResult`` (``notebooks/07_realtime.ipynb``)
 :mod:`analysis.realtime.config`                 params section -> controller configuration
+:mod:`analysis.realtime.report`                 the notebook's result sentences, built from the metrics
 ==============================================  ============================================================
 
 Command line: ``python -m analysis.realtime run ...`` and ``python -m analysis.realtime send ...``

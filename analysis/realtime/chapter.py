@@ -17,7 +17,7 @@ import pandas as pd
 from .. import chapters
 from . import experiments as ex
 from .config import model_path
-from .evaluation import latency_summary
+from .evaluation import latency_summary, with_covariate_shift
 
 if TYPE_CHECKING:
     from pathlib import Path
@@ -63,6 +63,8 @@ class RealtimeResult(chapters.ChapterResult):
         The UDP latency run (:func:`~analysis.realtime.experiments.udp_latency_run`).
     fault_injection
         The fault-injection run (:func:`~analysis.realtime.experiments.fault_injection_run`).
+    default_kp_nm_per_rad
+        The position stiffness of every replay but the sweep (``plant.kp_nm_per_rad``), marked on the sweep's figure.
     """
 
     chapter = chapters.chapter("realtime")
@@ -81,6 +83,7 @@ class RealtimeResult(chapters.ChapterResult):
     e2e: dict[str, Any]
     udp: dict[str, Any] = field(repr=False)
     fault_injection: dict[str, Any] = field(repr=False)
+    default_kp_nm_per_rad: float | None = None
 
     @property
     def data_source(self) -> str:
@@ -108,15 +111,25 @@ class RealtimeResult(chapters.ChapterResult):
         ).T
 
     def metrics(self) -> dict[str, Any]:
-        """What ``results/ch7/metrics.json`` holds (latencies are wall-clock measurements: they vary run to run)."""
+        """What ``results/ch7/metrics.json`` holds (latencies are wall-clock measurements: they vary run to run).
+
+        ``covariate_shift_gap_deg`` / ``covariate_shift_gap_actuated_deg`` (top level: the default model; inside
+        ``noise_trained`` and ``clean_twin``: that model) are the real-time minus the HD input's RMSE of the
+        predicted / actuated knee (:func:`~analysis.realtime.evaluation.covariate_shift_gap`).
+        """
         nt, fi, m = self.noise_table, self.fault_injection, self.default_model
+        inputs = {"realtime": _scores(self.runs["realtime"][0]), "hd": _scores(self.runs["hd"][0])}
+        gaps = with_covariate_shift(inputs)
+        twins = {
+            key: with_covariate_shift({v: _scores(nt.loc[(model, v)]) for v in ("realtime", "hd")})
+            for key, model in (("noise_trained", "noise_trained"), ("clean_twin", "clean"))
+        }
         return {
-            "input": {"realtime": _scores(self.runs["realtime"][0]), "hd": _scores(self.runs["hd"][0])},
-            "noise_trained": {
-                "realtime": _scores(nt.loc[("noise_trained", "realtime")]),
-                "hd": _scores(nt.loc[("noise_trained", "hd")]),
-            },
-            "clean_twin": {"realtime": _scores(nt.loc[("clean", "realtime")]), "hd": _scores(nt.loc[("clean", "hd")])},
+            "input": inputs,
+            "covariate_shift_gap_deg": gaps["covariate_shift_gap_deg"],
+            "covariate_shift_gap_actuated_deg": gaps["covariate_shift_gap_actuated_deg"],
+            "noise_trained": twins["noise_trained"],
+            "clean_twin": twins["clean_twin"],
             "gain_sweep": self.sweep.to_dict(orient="records"),
             "latency_ms": {k: self.compute[k] for k in ("p50", "p99", "max")},
             "deadline_misses": self.compute["deadline_misses"] + self.udp_compute["deadline_misses"],
@@ -171,21 +184,30 @@ class RealtimeResult(chapters.ChapterResult):
         return fig
 
     def stiffness_figure(self) -> Figure:
-        """Actuated error and lag over the position stiffness."""
+        """Actuated error and lag over the position stiffness; the default stiffness is marked (dash-dotted line,
+        legend ``default kp``), the dissertation's lag bound of 0.05 s dotted."""
+        from matplotlib.ticker import NullFormatter
+
         from ..plotting import PALETTE, new_figure
 
         sweep = self.sweep
+        kp = sweep["kp_nm_per_rad"].to_numpy(dtype=float)
         fig, axes = new_figure(1, 2, aspect=0.35)
-        axes[0].plot(sweep["kp_nm_per_rad"], sweep["rmse_actuated_deg"], "o-", color=PALETTE[0], label="vs subject")
-        axes[0].plot(sweep["kp_nm_per_rad"], sweep["tracking_rmse_deg"], "s--", color=PALETTE[1], label="vs command")
-        axes[0].set(xscale="log", xlabel="position stiffness kp (N m/rad)", ylabel="knee RMS error (deg)")
-        axes[0].legend(fontsize=7)
-        axes[1].plot(sweep["kp_nm_per_rad"], 1000 * sweep["lag_s"], "o-", color=PALETTE[0], label="vs subject")
-        axes[1].plot(
-            sweep["kp_nm_per_rad"], 1000 * sweep["tracking_lag_s"], "s--", color=PALETTE[1], label="vs command"
-        )
-        axes[1].axhline(50, color="0.6", lw=0.8, ls=":")
-        axes[1].set(xscale="log", xlabel="position stiffness kp (N m/rad)", ylabel="lag (ms)")
+        if self.default_kp_nm_per_rad is not None:
+            for ax in axes:
+                ax.axvline(self.default_kp_nm_per_rad, color="0.35", lw=0.9, ls="-.", label="default kp")
+        axes[0].plot(kp, sweep["rmse_actuated_deg"], "o-", color=PALETTE[0], label="vs subject")
+        axes[0].plot(kp, sweep["tracking_rmse_deg"], "s--", color=PALETTE[1], label="vs command")
+        axes[0].set(ylabel="knee RMS error (deg)")
+        axes[1].plot(kp, 1000 * sweep["lag_s"], "o-", color=PALETTE[0], label="vs subject")
+        axes[1].plot(kp, 1000 * sweep["tracking_lag_s"], "s--", color=PALETTE[1], label="vs command")
+        axes[1].axhline(50, color="0.6", lw=0.8, ls=":", label="0.05 s (dissertation's bound)")
+        axes[1].set(ylabel="lag (ms, positive = late)")
+        for ax in axes:
+            ax.set(xscale="log", xlabel="position stiffness kp (N m/rad)")
+            ax.set_xticks(kp, [f"{k:g}" for k in kp])
+            ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.legend(fontsize=7)
         return fig
 
     def latency_figure(self) -> Figure:
@@ -281,4 +303,5 @@ def run(params: RealtimeParams, *, progress: bool | None = None) -> RealtimeResu
         e2e=e2e,
         udp=udp,
         fault_injection=fi,
+        default_kp_nm_per_rad=float(params.plant.kp_nm_per_rad),
     )

@@ -4,6 +4,7 @@
 * :func:`actuated_at_frames` - the 200 Hz actuator trace sampled at the frame times.
 * :func:`rmse_deg`, :func:`lag_s` - RMS error and the cross-correlation lag (actuated behind actual > 0).
 * :func:`latency_summary` - per-frame compute p50 / p99 / max and deadline misses.
+* :func:`covariate_shift_gap`, :func:`with_covariate_shift` - real-time minus HD error of one model.
 * :func:`realtime_like_noise` - the noise augmentation of HD training trials (the dissertation's remedy).
 * :func:`corrupting` - fault injection for the UDP replay sender.
 
@@ -19,7 +20,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -150,6 +151,46 @@ def score_replay(
         "lag_s": lag_s(actual_deg[keep], act[keep], rate_hz, max_lag_s),
         "lag_predicted_s": lag_s(actual_deg[keep], pred[keep], rate_hz, max_lag_s),
     }
+
+
+#: Metric key of :func:`covariate_shift_gap` per score (``rmse_predicted_deg``, ``rmse_actuated_deg``).
+GAP_KEYS: dict[str, str] = {
+    "rmse_predicted_deg": "covariate_shift_gap_deg",
+    "rmse_actuated_deg": "covariate_shift_gap_actuated_deg",
+}
+
+
+def covariate_shift_gap(scores: Mapping[str, Mapping[str, float]], key: str = "rmse_predicted_deg") -> float:
+    """How much larger the error of one model is on the real-time input than on the HD input (degrees).
+
+    ``scores`` maps the input variant (``realtime``, ``hd``) to its scores; the gap is
+    ``scores["realtime"][key] - scores["hd"][key]`` (positive: real-time input is worse). The real-time
+    variant is the HD data plus live-output artefacts, so its sign is expected; its size is the finding.
+
+    Examples
+    --------
+    >>> covariate_shift_gap({"realtime": {"rmse_predicted_deg": 17.5}, "hd": {"rmse_predicted_deg": 5.5}})
+    12.0
+    """
+    return float(scores["realtime"][key]) - float(scores["hd"][key])
+
+
+def with_covariate_shift(scores: Mapping[str, Mapping[str, float]]) -> dict:
+    """``scores`` (input variant -> scores) plus :data:`GAP_KEYS` when it holds both ``realtime`` and ``hd``.
+
+    Examples
+    --------
+    >>> s = {"realtime": {"rmse_predicted_deg": 9.0, "rmse_actuated_deg": 8.0},
+    ...      "hd": {"rmse_predicted_deg": 6.0, "rmse_actuated_deg": 7.5}}
+    >>> r = with_covariate_shift(s)
+    >>> r["covariate_shift_gap_deg"], r["covariate_shift_gap_actuated_deg"], sorted(with_covariate_shift({"hd": {}}))
+    (3.0, 0.5, ['hd'])
+    """
+    out = dict(scores)
+    if "realtime" in scores and "hd" in scores:
+        for key, name in GAP_KEYS.items():
+            out[name] = covariate_shift_gap(scores, key)
+    return out
 
 
 def latency_summary(compute_ms: np.ndarray, frame_period_ms: float) -> dict[str, float]:

@@ -64,10 +64,19 @@ def terrain_trial(subject: str, seed: int) -> tuple[Trial, pd.DataFrame]:
 @pytest.fixture(scope="session")
 def tiny_cohort(tmp_path_factory):
     """``(interim_root, subjects)`` of four subjects: T01, T02 train, T03 test, T04 new building."""
-    root = tmp_path_factory.mktemp("modes_cohort")
+    return write_cohort(tmp_path_factory.mktemp("modes_cohort"), ["T01", "T02", "T03", "T04"])
+
+
+@pytest.fixture(scope="session")
+def five_subject_cohort(tmp_path_factory):
+    """``(interim_root, subjects)`` of five subjects: T01-T03 train (enough for the tests over subjects)."""
+    return write_cohort(tmp_path_factory.mktemp("modes_cohort5"), ["T01", "T02", "T03", "T04", "T05"])
+
+
+def write_cohort(root, subjects):
+    """Write one route walk per subject (seeds 100, 101, ...) in the interim layout under ``root``/interim."""
     interim = root / "interim"
     rows = []
-    subjects = ["T01", "T02", "T03", "T04"]
     for i, s in enumerate(subjects):
         trial, truth = terrain_trial(s, seed=100 + i)
         rel = f"tiny_terrain/{s}/building_route/1.parquet"

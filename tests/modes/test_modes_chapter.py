@@ -143,3 +143,85 @@ def test_the_mocap_module_takes_its_segmenter_and_does_not_import_the_chapter():
     }
     assert not any(m.endswith("chapter") for m in imported), imported
     assert list(inspect.signature(mocap.cluster_public_mocap).parameters)[:2] == ["params", "segmenter"]
+
+
+def _tiny_params(**over):
+    return params.validate_section(
+        "modes",
+        {
+            "source": "tiny_terrain",
+            "k_max": 5,
+            "n_external": 60,
+            "dtw": False,
+            "mocap_source": None,
+            "label_map": {"flat_corridor": "flat", "stair_ascent": "stair_ascent", "stair_descent": "stair_descent"},
+            **over,
+        },
+        profile="smoke",
+    )
+
+
+@pytest.fixture(scope="module")
+def result5(five_subject_cohort):
+    """Three training subjects, and an external sample (60) smaller than the training cycles."""
+    return chapter.run(_tiny_params(), interim_root=five_subject_cohort[0])
+
+
+def test_per_cycle_statistics_are_labelled_descriptive(result):
+    m = result.metrics()
+    for k in ("3", "4"):
+        for f, r in m["anova"][k].items():
+            assert r["use"] == "descriptive" and r["unit"].startswith("cycles (clusters formed on these features")
+            assert all(row["use"] == "descriptive" and row["unit"] == r["unit"] for row in m["tukey"][k][f])
+            assert {"F", "p", "eta2", "n"} <= set(r)  # the existing fields stay
+
+
+def test_per_subject_anova_is_skipped_with_two_training_subjects(result):
+    r = result.metrics()["anova_per_subject"]["3"]["peak_flexion_deg"]
+    assert "fewer than 3 subjects" in r["skipped"] and r["unit"] == "subjects (mean over cycles per cluster)"
+    assert set(r["subjects"]) <= {"T01", "T02"}
+
+
+def test_per_subject_anova_runs_over_the_training_subjects_only(result5):
+    assert [s for s, r in result5.roles.items() if r == "train"] == ["T01", "T02", "T03"]
+    m = result5.metrics()
+    for k in ("3", "4"):
+        res = m["anova_per_subject"][k]
+        assert set(res) == set(m["anova"][k])
+        for r in res.values():
+            if "skipped" in r:
+                assert r["subjects"] != ["T01", "T02", "T03"]  # skipped only when a subject lacks a cluster
+                continue
+            assert r["subjects"] == ["T01", "T02", "T03"] and r["n_subjects"] == 3
+            assert (
+                r["unit"] == "subjects (mean over cycles per cluster)" and r["family"] == f"ch5.anova_per_subject.k{k}"
+            )
+            assert r["dof_within"] == (len(m["cluster_sizes"][k]) - 1) * 2
+            assert {"p", "p_holm", "significant_holm", "post_hoc"} <= set(r)
+    assert "skipped" not in m["anova_per_subject"]["3"]["stance_flexion_deg"]
+
+
+def test_every_cluster_is_named_even_when_the_external_sample_misses_it(result5):
+    assert result5.external["n_sample"] == 60 < int(result5.train.sum())
+    for k, names in result5.names.items():
+        assert sorted(names) == sorted(set(result5.scan.labels_["hac"][k].tolist()))
+    assert len(result5.label_table()) == len(result5.cycles)
+
+
+def test_diagnostics_in_the_metrics_add_up(result5):
+    m = result5.metrics()
+    ext = m["error_analysis"]["external"]
+    assert sum(r["n"] for r in ext["by_terrain"].values()) == m["external_accuracy"]["n_sample"]
+    wrong = sum(r["n_wrong"] for r in ext["by_position"].values())
+    assert wrong == round((1 - m["external_accuracy"]["overall"]) * m["external_accuracy"]["n_sample"])
+    for c, r in ext["by_position"].items():
+        assert r["n"] == m["external_accuracy"]["n_per_class"][c] and r["n_wrong_boundary"] <= r["n_boundary"]
+    test = m["error_analysis"]["test"]
+    assert sum(r["n"] for r in test["by_position"].values()) == m["knn_test_accuracy"]["n"]
+    assert set(m["error_analysis"]) == {"external", "test", "new_building"}
+    fs = m["feature_spread"]
+    assert set(fs) == set(m["anova"]["3"]) and all(r["n_subjects"] == 5 for r in fs.values())
+    assert all(r["between_subject_sd"] >= 0 and r["within_subject_sd"] > 0 for r in fs.values())
+    for k, table in m["terrain_by_cluster"].items():
+        assert sorted(sum(t.values()) for t in table.values()) == sorted(m["cluster_sizes"][k])
+        assert set(table) == set(m["cluster_names"][k].values())
