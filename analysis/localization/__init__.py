@@ -15,6 +15,11 @@ protocol
     Labels, folds within subject and map (no test trial in training), classifiers, per-trial measures.
 study
     Aggregation per subject, condition summaries, statistics, anticipation.
+diagnostics
+    Descriptive evidence: accuracy per region piece, detection per transition type and per pair of pieces,
+    repeatability of the estimate's spatial error between trials.
+report
+    The notebook's sentences and diagnostic tables, built from ``result.metrics()``.
 chapter
     The entry point :func:`run` (parameters -> :class:`~analysis.localization.chapter.LocalizationResult`).
 plots

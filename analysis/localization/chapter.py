@@ -18,6 +18,7 @@ import pandas as pd
 from .. import chapters, paths
 from .cnn import TimeHistoryClassifier
 from .data import MAPS, course_reading, load_course
+from .diagnostics import error_field_repeatability, region_accuracy, transition_detection, transition_rows
 from .protocol import CLASSES, PreparedTrial, instantaneous_predictions, make_folds, prepare_trial, run_cnn, trial_table
 from .study import (
     CLASSIFIERS,
@@ -63,6 +64,10 @@ class LocalizationResult(chapters.ChapterResult):
         CNN folds per classifier.
     source, data_source, example_map, example_speed
         From the parameters: how the streams were read, the data label, the example trial's condition.
+    diagnostics
+        Descriptive evidence for explaining results (:mod:`analysis.localization.diagnostics`):
+        ``region_accuracy``, ``transition_detection`` (per type), ``transition_detection_by_piece`` (per
+        pair of region pieces), ``error_field_repeatability``.
     """
 
     chapter = chapters.chapter("localization")
@@ -82,6 +87,7 @@ class LocalizationResult(chapters.ChapterResult):
     data_source: str = "synthetic cohort"
     example_map: str = "MAP8"
     example_speed: str = "fast"
+    diagnostics: dict[str, Any] = field(default_factory=dict)
 
     @property
     def design(self) -> pd.DataFrame:
@@ -101,13 +107,14 @@ class LocalizationResult(chapters.ChapterResult):
 
     def metrics(self) -> dict[str, Any]:
         """What ``results/ch3/metrics.json`` holds: the condition summaries, statistics, anticipation,
-        transition types and the design's size."""
+        transition types, the diagnostics and the design's size."""
         design = self.design
         return {
             **self.summary,
             "statistics": self.statistics,
             "anticipation": self.anticipation_summary,
             "transition_types": self.transition_types(),
+            "diagnostics": self.diagnostics,
             "n_trials": int(design["key"].nunique()),
             "n_subjects": int(design["subject"].nunique()),
             "n_folds": self.n_folds,
@@ -251,6 +258,7 @@ def run(params: LocalizationParams, *, progress: bool | None = None) -> Localiza
         t, tr = anticipation_table(prepared, ap, h, max_lag_s=params.match_max_lag_s, alias=alias)
         ant_rows.append(t)
         ant_trans.append(tr)
+    detections = transition_rows(prepared, preds, CLASSIFIERS, max_lag_s=params.match_max_lag_s, alias=alias)
     ant = pd.concat(ant_rows, ignore_index=True) if ant_rows else pd.DataFrame()
     ant_tr = pd.concat(ant_trans, ignore_index=True) if ant_trans else pd.DataFrame()
     return LocalizationResult(
@@ -269,4 +277,10 @@ def run(params: LocalizationParams, *, progress: bool | None = None) -> Localiza
         data_source=params.data_source,
         example_map=params.example_map,
         example_speed=params.example_speed,
+        diagnostics={
+            "region_accuracy": region_accuracy(prepared, preds, CLASSIFIERS),
+            "transition_detection": transition_detection(detections, by="type"),
+            "transition_detection_by_piece": transition_detection(detections, by="pieces"),
+            "error_field_repeatability": error_field_repeatability(prepared),
+        },
     )

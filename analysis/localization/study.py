@@ -92,9 +92,36 @@ def _safe(fn, *args, **kwargs) -> dict[str, Any]:
         return {"skipped": str(err)}
 
 
-def statistics(trials: pd.DataFrame, *, min_subjects: int = 3) -> dict[str, Any]:
+#: The unit of analysis of every test of :func:`statistics` (trials are averaged per subject first).
+UNIT_SUBJECTS = "subjects (mean over trials)"
+UNIT_CLASSIFIERS = "subjects (paired: both classifiers on the same trials; mean over the condition's trials)"
+UNIT_POSTHOC = "subjects (mean over trials and over the other factor's levels)"
+ANOVA_ADJUSTMENT = "none: omnibus F tests, one two-way RM ANOVA per measure, not adjusted across effects or measures"
+
+
+def _posthoc_family(records: list[dict], *, family: str) -> list[dict]:
+    """Post-hoc records with the project's family fields: ``p`` (= ``p_unc``), ``p_holm`` (= ``p_adj``),
+    ``significant_holm``, ``family``, ``family_size``, ``unit``."""
+    named = {str(i): {**r, "p": r["p_unc"]} for i, r in enumerate(records)}
+    adjusted = stats.adjust_family(named, family=family)
+    return [{**adjusted[str(i)], "unit": UNIT_POSTHOC} for i in range(len(records))]
+
+
+def statistics(trials: pd.DataFrame, *, min_subjects: int = 3, alpha: float = 0.05) -> dict[str, Any]:
     """RM ANOVA (map x speed) of RMSE and of each classifier's RCA and temporal error, Holm-corrected paired
     post-hoc tests over maps and speeds, and CNN-vs-instantaneous paired t-tests per map and speed.
+
+    Families and units (every test dict states its ``unit``):
+
+    - ``anova.<measure>``: one two-way RM ANOVA per measure on the per-subject means; its effects are
+      omnibus tests, not adjusted (``adjustment`` says so).
+    - ``posthoc.<measure>.<factor>``: the paired tests between the factor's levels (per-subject means over
+      the other factor) are one Holm family (``p`` raw = ``p_unc``, ``p_holm`` = ``p_adj``).
+    - ``classifier_comparison.<measure>.<map>.<speed>``: CNN - instantaneous paired t-tests over subjects
+      (both classifiers label the same trials; each subject's value is its mean over the condition's
+      trials). The six map x speed tests of one measure are one Holm family
+      (``family = "classifier_comparison.<measure>"``): ``p`` raw, ``p_holm``, ``significant_holm``
+      (``p_holm < alpha``), ``family``, ``family_size``. A verdict is taken from ``p_holm``.
 
     Tests need ``min_subjects`` subjects; otherwise each entry says why it was skipped.
     """
@@ -109,21 +136,31 @@ def statistics(trials: pd.DataFrame, *, min_subjects: int = 3) -> dict[str, Any]
     ]
     for dv, clf, name in dvs:
         d = sm[sm["classifier"] == clf].dropna(subset=[dv])
-        out["anova"][name] = _safe(stats.rm_anova_twoway, d, dv, ["map", "speed"], "subject")
+        anova = _safe(stats.rm_anova_twoway, d, dv, ["map", "speed"], "subject")
+        out["anova"][name] = {**anova, "unit": UNIT_SUBJECTS, "adjustment": ANOVA_ADJUSTMENT}
         post = {}
         for factor in ("map", "speed"):
             avg = d.groupby(["subject", factor], as_index=False)[dv].mean()
             res = _safe(stats.pairwise_paired, avg, dv, factor, "subject")
-            post[factor] = res.to_dict("records") if isinstance(res, pd.DataFrame) else res
+            post[factor] = (
+                _posthoc_family(res.to_dict("records"), family=f"posthoc.{name}.{factor}")
+                if isinstance(res, pd.DataFrame)
+                else res
+            )
         out["posthoc"][name] = post
     for dv in MEASURES:
         wide = sm.pivot_table(index=["map", "speed", "subject"], columns="classifier", values=dv)
-        comp: dict[str, dict] = {}
+        flat: dict[str, dict] = {}
         for (mp, sp), g in wide.groupby(level=[0, 1]):
             g = g.dropna()
-            comp.setdefault(str(mp), {})[str(sp)] = _safe(
-                stats.paired_ttest, g["cnn"].to_numpy(), g["instantaneous"].to_numpy()
-            )
+            flat[f"{mp}/{sp}"] = {
+                **_safe(stats.paired_ttest, g["cnn"].to_numpy(), g["instantaneous"].to_numpy()),
+                "unit": UNIT_CLASSIFIERS,
+            }
+        comp: dict[str, dict] = {}
+        for key, r in stats.adjust_family(flat, family=f"classifier_comparison.{dv}", alpha=alpha).items():
+            mp, sp = key.split("/")
+            comp.setdefault(mp, {})[sp] = r
         out["classifier_comparison"][dv] = comp
     return out
 
@@ -196,8 +233,17 @@ SPEED_ORDER = SPEEDS
 MAP_ORDER = tuple(MAPS.values())
 
 
-def statistics_table(stat: Mapping[str, Any]) -> pd.DataFrame:
-    """The ANOVA effects and the classifier comparisons of :func:`statistics` as one tidy table."""
+def _verdict(p: float, alpha: float, adjusted: str) -> str:
+    return f"{'significant' if p < alpha else 'not significant'} ({adjusted})"
+
+
+def statistics_table(stat: Mapping[str, Any], *, alpha: float = 0.05) -> pd.DataFrame:
+    """The ANOVA effects and the classifier comparisons of :func:`statistics` as one tidy table.
+
+    ``p`` is the raw p-value, ``p (Holm)`` the family-adjusted one (classifier comparisons: the six map x
+    speed tests of a measure), ``verdict`` comes from the adjusted p-value (ANOVA effects: unadjusted
+    omnibus tests, so from ``p``); ``unit`` is the unit of analysis.
+    """
     rows = []
     for dv, res in stat.get("anova", {}).items():
         for effect in ("map", "speed", "map * speed"):
@@ -210,8 +256,12 @@ def statistics_table(stat: Mapping[str, Any]) -> pd.DataFrame:
                         "statistic": r["F"],
                         "dof": f"{r['dof_between']}, {r['dof_within']}",
                         "p": r["p"],
+                        "p (Holm)": np.nan,
+                        "family size": np.nan,
+                        "verdict": _verdict(r["p"], alpha, "unadjusted omnibus test"),
                         "effect size": r["eta2"],
                         "effect": "partial eta2",
+                        "unit": res.get("unit", ""),
                     }
                 )
             elif "skipped" in res:
@@ -227,9 +277,13 @@ def statistics_table(stat: Mapping[str, Any]) -> pd.DataFrame:
                             "statistic": r["t"],
                             "dof": str(r["dof"]),
                             "p": r["p"],
+                            "p (Holm)": r["p_holm"],
+                            "family size": r["family_size"],
+                            "verdict": _verdict(r["p_holm"], alpha, "Holm"),
                             "effect size": r["d_z"],
                             "effect": "d_z",
                             "mean diff": r["mean_diff"],
+                            "unit": r.get("unit", ""),
                         }
                     )
                 else:
@@ -237,11 +291,14 @@ def statistics_table(stat: Mapping[str, Any]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def posthoc_table(stat: Mapping[str, Any]) -> pd.DataFrame:
-    """Holm-corrected paired post-hoc tests (maps averaged over speeds, speeds averaged over maps)."""
+def posthoc_table(stat: Mapping[str, Any], *, alpha: float = 0.05) -> pd.DataFrame:
+    """Holm-corrected paired post-hoc tests (maps averaged over speeds, speeds averaged over maps);
+    ``verdict`` from the Holm-adjusted p-value (``p_holm``, equal to ``p_adj``)."""
     rows = []
     for dv, by_factor in stat.get("posthoc", {}).items():
         for factor, res in by_factor.items():
             if isinstance(res, list):
-                rows += [{"measure": dv, "factor": factor, **r} for r in res]
+                rows += [
+                    {"measure": dv, "factor": factor, **r, "verdict": _verdict(r["p_holm"], alpha, "Holm")} for r in res
+                ]
     return pd.DataFrame(rows)

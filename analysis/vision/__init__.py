@@ -10,7 +10,8 @@ compatible ResNet-18; ``backbones`` builds the pretrained and random backbones
 and extracts frozen features; ``train`` fits the head and fine-tunes;
 ``evaluate`` holds accuracy, the switching rule and lead times; ``study`` holds
 the chapter's steps (frame table, feature cache, both arms over seeds);
-``chapter`` runs it end to end; ``plots`` draws its figures.
+``chapter`` runs it end to end; ``plots`` draws its figures; ``report`` builds
+the notebook's sentences and test table from the metrics.
 
 ``run`` and ``VisionResult`` are imported on first use (they load torch and matplotlib).
 """

@@ -25,6 +25,7 @@ from .. import chapters, paths
 from ..io.interim import InterimDataset
 from ..modes.labels import read_cycle_labels
 from . import plots
+from .evaluate import lead_kinds
 from .labels import MANUAL
 from .study import (
     MODELS,
@@ -86,17 +87,39 @@ n_train_frames, label_agreement
         """The chapter's result from the training step's output and ``data_source``, ``folders``, ``params``."""
         return cls(**{f.name: getattr(arms, f.name) for f in fields(ArmResults)}, **extra)
 
-    def metrics(self) -> dict[str, Any]:
-        """The numbers ``results/ch6/metrics.json`` holds (means over seeds; per-transition values of the first seed)."""
+    def lead_time_metrics(self) -> dict[str, dict[str, Any]]:
+        """``lead_time_s``: per arm, the lead times over seeds by kind (:func:`~analysis.vision.evaluate.lead_kinds`).
+
+        ``mean``: mean over seeds of each seed's mean of its *measured* leads (vision's switch found inside
+        the window at or before the transition, not clipped: ``lead >= 0``, a lead of 0 counts; seeds without
+        a measured lead are left out, NaN when no seed has one); ``sd_over_seeds``: SD of those per-seed means; ``mean_all``:
+        the same with every found lead (clipped and negative included; the earlier definition);
+        ``n_measured``, ``n_clipped`` (the run began before the window: the lead is the window's limit, not a
+        measurement), ``n_negative`` (vision switched after the transition), ``n_missed``: counts summed
+        over the ``n_seeds`` seeds (together ``n_seeds`` x ``n_transitions``); ``window_s``: the search
+        window (``max_lead_s`` before, ``max_lag_s`` after the transition); ``per_transition``: the first
+        seed's transitions with their ``kind`` and ``lead_limit_s`` (the window's early limit as a lead:
+        ``max_lead_s``, or the time since the previous change when that is shorter).
+        """
         ps = self.per_seed.groupby("model")
-        mean = lambda col: {m: float(ps[col].mean()[m]) for m in MODELS}  # noqa: E731
-        sd = lambda col: {m: float(ps[col].std(ddof=1)[m]) if ps[col].count()[m] > 1 else float("nan") for m in MODELS}  # noqa: E731
-        lead = {}
+        out = {}
         for m in MODELS:
+            g = self.per_seed[self.per_seed["model"] == m]
             tab = self.lead_tables[m]
-            lead[m] = {
-                "mean": float(ps["lead_time_mean_s"].mean()[m]),
-                "sd_over_seeds": sd("lead_time_mean_s")[m],
+            kinds = lead_kinds(tab)
+            means = g["lead_time_mean_s"].dropna()
+            out[m] = {
+                "mean": float(means.mean()) if len(means) else float("nan"),
+                "sd_over_seeds": float(means.std(ddof=1)) if len(means) > 1 else float("nan"),
+                "mean_all": float(ps["lead_time_mean_all_s"].mean()[m]),
+                "n_measured": int(g["n_lead_measured"].sum()),
+                "n_clipped": int(g["n_lead_clipped"].sum()),
+                "n_negative": int(g["n_lead_negative"].sum()),
+                "n_missed": int(g["missed_transitions"].sum()),
+                "n_seeds": int(len(g)),
+                "window_s": None
+                if self.params is None
+                else {"max_lead_s": float(self.params.max_lead_s), "max_lag_s": float(self.params.max_lag_s)},
                 "per_transition": [
                     {
                         "transition": int(r.transition),
@@ -106,10 +129,20 @@ n_train_frames, label_agreement
                         "lead_s": None if r.missed else float(r.lead_s),
                         "missed": bool(r.missed),
                         "clipped": bool(r.clipped),
+                        "lead_limit_s": float(r.lead_limit_s),
+                        "kind": str(kind),
                     }
-                    for r in tab.itertuples()
+                    for r, kind in zip(tab.itertuples(), kinds, strict=True)
                 ],
             }
+        return out
+
+    def metrics(self) -> dict[str, Any]:
+        """The numbers ``results/ch6/metrics.json`` holds (means over seeds; per-transition values of the first seed)."""
+        ps = self.per_seed.groupby("model")
+        mean = lambda col: {m: float(ps[col].mean()[m]) for m in MODELS}  # noqa: E731
+        sd = lambda col: {m: float(ps[col].std(ddof=1)[m]) if ps[col].count()[m] > 1 else float("nan") for m in MODELS}  # noqa: E731
+        lead = self.lead_time_metrics()
         return {
             "overall_accuracy": mean("overall_accuracy"),
             "overall_accuracy_sd": sd("overall_accuracy"),
@@ -192,7 +225,8 @@ n_train_frames, label_agreement
         )
 
     def lead_table(self) -> pd.DataFrame:
-        """Table 6.2: every transition of the test subject with both arms' lead times (first seed)."""
+        """Table 6.2: every transition of the test subject with both arms' lead times and their kinds
+        (measured, clipped, negative, missed; first seed)."""
         pre, rnd = self.lead_tables["pretrained"], self.lead_tables["random_init"]
         return pd.DataFrame(
             {
@@ -201,7 +235,10 @@ n_train_frames, label_agreement
                 "from": pre["from_mode"],
                 "to": pre["to_mode"],
                 "lead, random init (s)": rnd["lead_s"].round(2),
+                "kind, random init": lead_kinds(rnd),
                 "lead, transfer learning (s)": pre["lead_s"].round(2),
+                "kind, transfer learning": lead_kinds(pre),
+                "window limit (s)": pre["lead_limit_s"].round(2),
             }
         )
 

@@ -24,6 +24,14 @@ previous change)`` and ``hi = min(t_k + max_lag_s, next change)``:
 anticipated the terrain), negative when it lagged. Switches that are not the
 matched switch of any transition are *spurious*.
 
+Kinds of lead (:func:`lead_kinds`): a lead is *measured* when vision's switch
+lies inside the window at or before ``t_k`` (``0 <= lead_s`` and not clipped;
+a lead of exactly 0, the switch on ``t_k``'s own frame, counts as measured:
+vision was not late), *clipped* when the run of ``B`` began before ``lo``
+(``lead_s`` is then the window's limit, ``t_k - lo``, a lower bound rather
+than a measurement), *negative* when vision switched after ``t_k`` (a lag),
+and *missed* when no switch was found.
+
 Examples
 --------
 >>> t = np.arange(10) * 0.2
@@ -41,10 +49,29 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["LEAD_COLUMNS", "accuracy_summary", "confusion", "lead_times", "majority_filter", "switch_indices"]
+__all__ = [
+    "LEAD_COLUMNS",
+    "LEAD_KINDS",
+    "accuracy_summary",
+    "confusion",
+    "lead_kinds",
+    "lead_times",
+    "majority_filter",
+    "switch_indices",
+]
 
 #: Columns of the lead-time table, one row per actual transition.
-LEAD_COLUMNS = ("transition", "time_s", "from_mode", "to_mode", "vision_switch_s", "lead_s", "missed", "clipped")
+LEAD_COLUMNS = (
+    "transition",
+    "time_s",
+    "from_mode",
+    "to_mode",
+    "vision_switch_s",
+    "lead_s",
+    "missed",
+    "clipped",
+    "lead_limit_s",
+)
 
 
 def majority_filter(labels: Sequence | np.ndarray, n_frames: int) -> np.ndarray:
@@ -112,7 +139,10 @@ def lead_times(
     table : DataFrame
         One row per actual transition (columns :data:`LEAD_COLUMNS`; ``lead_s``
         is NaN when missed; ``clipped``: the run of the new label began before
-        the window, so ``lead_s`` is a lower bound).
+        the window, so ``lead_s`` is a lower bound; ``lead_limit_s``: the
+        window's early limit as a lead, ``t_k - lo``, which a clipped lead
+        equals: ``max_lead_s`` or, after a shorter section, the time since the
+        previous change).
     n_spurious : int
         Switches of the prediction not matched to any transition.
     """
@@ -156,11 +186,34 @@ def lead_times(
                 "lead_s": float(tk - switch_t) if not missed else np.nan,
                 "missed": missed,
                 "clipped": bool(clipped),
+                "lead_limit_s": float(tk - lo),
             }
         )
     table = pd.DataFrame(rows, columns=list(LEAD_COLUMNS))
     n_spurious = int(sum(1 for i in p_switch if int(i) not in matched))
     return table, n_spurious
+
+
+#: The kinds of a transition's lead (module docstring), in report order.
+LEAD_KINDS = ("measured", "clipped", "negative", "missed")
+
+
+def lead_kinds(table: pd.DataFrame) -> np.ndarray:
+    """The kind of each row of a :func:`lead_times` table: one of :data:`LEAD_KINDS`.
+
+    Examples
+    --------
+    >>> tab = pd.DataFrame({"lead_s": [1.2, 0.0, 6.0, -0.4, np.nan],
+    ...                     "missed": [False, False, False, False, True],
+    ...                     "clipped": [False, False, True, False, False]})
+    >>> lead_kinds(tab).tolist()
+    ['measured', 'measured', 'clipped', 'negative', 'missed']
+    """
+    lead = table["lead_s"].to_numpy(float)
+    missed = table["missed"].to_numpy(bool)
+    clipped = table["clipped"].to_numpy(bool) & ~missed
+    kinds = np.where(missed, "missed", np.where(clipped, "clipped", np.where(lead < 0, "negative", "measured")))
+    return kinds.astype(object)
 
 
 def confusion(actual: Sequence, predicted: Sequence, classes: Sequence[str]) -> pd.DataFrame:

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ..plotting import new_figure
+from .evaluate import lead_kinds
 from .labels import CLASS_NAMES, MANUAL, TIME
 from .study import MODELS, ROLE, TRIAL
 
@@ -146,7 +147,11 @@ def plot_example_frames(res: ArmResults, images: dict[str, list[tuple[np.ndarray
 
 
 def plot_lead_times(res: ArmResults):
-    """Lead time per transition of the unseen subject, both models side by side (missed: a cross at zero)."""
+    """Lead time per transition of the unseen subject (first seed), both models side by side.
+
+    Missed: a cross at zero; clipped (the lead is the window's limit, not a measurement): a hatched bar.
+    The legend's mean is that of the measured leads (:func:`~analysis.vision.evaluate.lead_kinds`).
+    """
     tabs = {m: res.lead_tables[m] for m in MODELS}
     n = max(len(t) for t in tabs.values())
     fig, ax = new_figure(aspect=0.4)
@@ -156,13 +161,20 @@ def plot_lead_times(res: ArmResults):
     for k, model in enumerate(MODELS):
         tab = tabs[model]
         lead = tab["lead_s"].to_numpy(float)
-        ax.bar(
+        kinds = lead_kinds(tab)
+        measured = lead[kinds == "measured"]
+        bars = ax.bar(
             x[: len(tab)] + (k - 0.5) * width,
             np.nan_to_num(lead),
             width,
             color=colours[model],
-            label=f"{MODEL_TITLES[model]} (mean {np.nanmean(lead) if np.isfinite(lead).any() else np.nan:.2f} s)",
+            label=f"{MODEL_TITLES[model]} (mean of measured "
+            f"{measured.mean() if measured.size else np.nan:.2f} s; hatched: clipped)",
         )
+        for bar, kind in zip(bars, kinds, strict=True):
+            if kind == "clipped":
+                bar.set_hatch("///")
+                bar.set_edgecolor("0.2")
         miss = tab["missed"].to_numpy(bool)
         ax.plot(x[: len(tab)][miss] + (k - 0.5) * width, np.zeros(miss.sum()), "x", color="#CC0000", ms=5)
     ref = tabs[MODELS[0]]

@@ -41,7 +41,7 @@ from ..atomic import atomic_path
 from ..io.interim import read_trial_labels, read_trial_parquet
 from ..io.pupil import read_pupil
 from .backbones import build_backbone, extract_features, recalibrate_batchnorm, resolve_architecture
-from .evaluate import accuracy_summary, lead_times, majority_filter
+from .evaluate import accuracy_summary, lead_kinds, lead_times, majority_filter
 from .labels import (
     CLASS_NAMES,
     FRAME,
@@ -327,7 +327,10 @@ class ArmResults:
     roles
         Subject -> ``train`` | ``test`` | ``new_building``.
     per_seed
-        One row per seed and arm: accuracies, mean lead time, missed and spurious switches, transitions.
+        One row per seed and arm: accuracies; ``lead_time_mean_s`` (mean of the measured leads only,
+        :func:`~analysis.vision.evaluate.lead_kinds`; NaN when none), ``lead_time_mean_all_s`` (mean of
+        every found lead, clipped and negative ones included), the counts ``n_lead_measured``,
+        ``n_lead_clipped``, ``n_lead_negative``, ``missed_transitions``; spurious switches, transitions.
     predictions
         The test and new-building frames with each arm's raw and majority-filtered predictions (first seed).
     lead_tables
@@ -491,7 +494,9 @@ def train_and_evaluate(
                 pred_idx[eval_rows] = predict_head(head, feats[eval_rows])
             pred = np.array([classes[k] if k >= 0 else "" for k in pred_idx], dtype=object)
             summ, lead_tab, spurious = _evaluate(frames, pred, classes, p)
-            found = lead_tab[~lead_tab["missed"]]["lead_s"]
+            kinds = lead_kinds(lead_tab)
+            found = lead_tab.loc[~lead_tab["missed"].to_numpy(bool), "lead_s"]
+            measured = lead_tab.loc[kinds == "measured", "lead_s"]
             rows.append(
                 {
                     "seed": seed,
@@ -500,7 +505,11 @@ def train_and_evaluate(
                     "steady_state_accuracy": summ["test_steady"]["accuracy"],
                     "new_building_accuracy": summ["new_building_overall"]["accuracy"],
                     "new_building_steady_state_accuracy": summ["new_building_steady"]["accuracy"],
-                    "lead_time_mean_s": float(found.mean()) if len(found) else float("nan"),
+                    "lead_time_mean_s": float(measured.mean()) if len(measured) else float("nan"),
+                    "lead_time_mean_all_s": float(found.mean()) if len(found) else float("nan"),
+                    "n_lead_measured": int((kinds == "measured").sum()),
+                    "n_lead_clipped": int((kinds == "clipped").sum()),
+                    "n_lead_negative": int((kinds == "negative").sum()),
                     "missed_transitions": int(lead_tab["missed"].sum()),
                     "spurious_switches": int(spurious),
                     "n_transitions": int(len(lead_tab)),
@@ -550,21 +559,36 @@ def example_rows(
     return out.assign(predicted=out[f"pred_{model}"])
 
 
+#: The family of :func:`compare_arms` and its unit of analysis.
+COMPARISON_FAMILY = "pretrained_vs_random_init"
+COMPARISON_UNIT = "seeds (paired, same frames)"
+COMPARED_MEASURES = ("overall_accuracy", "steady_state_accuracy", "new_building_accuracy", "lead_time_mean_s")
+
+
 def compare_arms(per_seed: pd.DataFrame, *, alpha: float = 0.05) -> dict[str, dict]:
     """Paired t-tests (pretrained - random_init, paired by seed) on accuracy and lead time, via :mod:`analysis.stats`.
 
-    A measure whose test is undefined (fewer than 2 seeds, identical
-    differences, missing lead times) gets ``{"error": reason}``.
+    The four tests (:data:`COMPARED_MEASURES`) are one Holm family (:data:`COMPARISON_FAMILY`): each
+    keeps its raw ``p`` and gains ``p_holm``, ``significant_holm`` (``p_holm < alpha``), ``family`` and
+    ``family_size``; ``unit`` is :data:`COMPARISON_UNIT` (both arms are scored on the same frames of the
+    same seeds). ``lead_time_mean_s`` is the per-seed mean of the *measured* leads; when a seed of either
+    arm has none the test is skipped. A skipped test is ``{"test", "skipped": reason, "n", "unit"}`` and
+    does not count towards the family.
     """
-    from ..stats import paired_ttest
+    from ..stats import adjust_family, paired_ttest
 
     out = {}
     wide = per_seed.pivot(index="seed", columns="model")
-    for measure in ("overall_accuracy", "steady_state_accuracy", "new_building_accuracy", "lead_time_mean_s"):
+    for measure in COMPARED_MEASURES:
         a, b = wide[measure]["pretrained"].to_numpy(float), wide[measure]["random_init"].to_numpy(float)
         ok = np.isfinite(a) & np.isfinite(b)
+        base = {"test": "paired t-test", "unit": COMPARISON_UNIT}
+        if measure == "lead_time_mean_s" and not ok.all():
+            none = [int(s) for s in wide.index[~ok]]
+            out[measure] = {**base, "skipped": f"seed(s) {none} have no measured lead in an arm", "n": int(ok.sum())}
+            continue
         try:
-            out[measure] = paired_ttest(a[ok], b[ok], alpha=alpha)
+            out[measure] = {**paired_ttest(a[ok], b[ok], alpha=alpha), "unit": COMPARISON_UNIT}
         except ValueError as err:
-            out[measure] = {"test": "paired t-test", "error": str(err), "n": int(ok.sum())}
-    return out
+            out[measure] = {**base, "skipped": str(err), "n": int(ok.sum())}
+    return adjust_family(out, family=COMPARISON_FAMILY, alpha=alpha)

@@ -105,6 +105,20 @@ def test_run_reports_the_notebook_metrics_without_dissertation_values(tiny_inter
     assert m["n_trials"] == 4 and m["n_subjects"] == 2 and m["source"] == "bag" and m["n_folds"] == 4
     assert set(m["rca_percent"]) == {"instantaneous", "cnn"} and "0.25" in m["anticipation"]
     assert not any("dissertation" in k for k in m)
+    diag = m["diagnostics"]
+    assert set(diag) == {
+        "region_accuracy",
+        "transition_detection",
+        "transition_detection_by_piece",
+        "error_field_repeatability",
+    }
+    walked = {k: d for k, d in diag["region_accuracy"].items() if d["n_timesteps"]}
+    assert "SA/flight_up" in walked and sum(d["n_timesteps"] for d in walked.values()) == sum(
+        len(p.times_s) for p in res.prepared
+    )  # the walk never leaves the floor plan
+    n_true = sum(d["n_true"] for k, d in diag["transition_detection"].items() if k.startswith("cnn/"))
+    assert n_true == sum(v for by in m["true_transitions"]["cnn"].values() for v in by.values())
+    assert n_true == sum(d["n_true"] for k, d in diag["transition_detection_by_piece"].items() if k.startswith("cnn/"))
     json.dumps(m, allow_nan=True)  # JSON-able
     figs = res.figures()
     assert set(figs) == {

@@ -76,3 +76,38 @@ def test_statistics_are_skipped_with_too_few_subjects():
     st = study.statistics(trials_table(1))
     assert st["n_subjects"] == 1 and "at least 3" in st["skipped"]
     assert study.statistics_table(st).empty
+
+
+def test_classifier_comparisons_are_one_holm_family_per_measure():
+    from analysis import stats
+
+    st = study.statistics(trials_table(5))
+    for dv in study.MEASURES:
+        comp = st["classifier_comparison"][dv]
+        tests = [comp[m][sp] for m in ("MAP1", "MAP4", "MAP8") for sp in ("fast", "comfortable")]
+        assert [r["p_holm"] for r in tests] == pytest.approx(stats.holm_adjust([r["p"] for r in tests]))
+        assert all(r["family"] == f"classifier_comparison.{dv}" and r["family_size"] == 6 for r in tests)
+        assert all(r["p_holm"] >= r["p"] and r["significant_holm"] == (r["p_holm"] < 0.05) for r in tests)
+        assert all(r["unit"].startswith("subjects (paired") for r in tests)
+    for name, res in st["anova"].items():
+        assert res["unit"] == study.UNIT_SUBJECTS and res["adjustment"].startswith("none"), name
+    post = st["posthoc"]["rca_percent/cnn"]["map"]
+    assert all(r["p_holm"] == pytest.approx(r["p_adj"]) and r["p"] == r["p_unc"] for r in post)
+    assert {r["family"] for r in post} == {"posthoc.rca_percent/cnn.map"} and post[0]["family_size"] == 3
+    assert all(r["verdict"].endswith("(Holm)") for r in study.posthoc_table(st).to_dict("records"))
+
+
+def test_the_table_verdict_comes_from_the_adjusted_p_value():
+    raw = {"t": 2.5, "dof": 4, "p": 0.03, "d_z": 1.1, "mean_diff": 1.0, "unit": study.UNIT_CLASSIFIERS}
+    st = {
+        "classifier_comparison": {
+            "rca_percent": {
+                "MAP1": {"fast": {**raw, "p_holm": 0.09, "family_size": 6}},
+                "MAP8": {"fast": {**raw, "p": 0.001, "p_holm": 0.006, "family_size": 6}},
+            }
+        }
+    }
+    table = study.statistics_table(st).set_index("test")
+    assert table.loc["CNN - instantaneous, MAP1, fast", "verdict"] == "not significant (Holm)"
+    assert table.loc["CNN - instantaneous, MAP8, fast", "verdict"] == "significant (Holm)"
+    assert table.loc["CNN - instantaneous, MAP1, fast", "p"] == 0.03

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analysis.vision.evaluate import accuracy_summary, lead_times, majority_filter
+from analysis.vision.evaluate import accuracy_summary, lead_kinds, lead_times, majority_filter
 
 F, A, D = "flat", "stair_ascent", "stair_descent"
 
@@ -42,6 +42,7 @@ def test_missed_and_clipped_transitions():
     table, spurious = lead_times(t, actual, pred, max_lead_s=6.0, max_lag_s=3.0)
     first, second = table.iloc[0], table.iloc[1]
     assert first["clipped"] and first["lead_s"] == pytest.approx(6.0)  # run began before the window: lower bound
+    assert first["lead_limit_s"] == pytest.approx(6.0) and second["lead_limit_s"] == pytest.approx(6.0)
     assert second["missed"] and np.isnan(second["lead_s"])  # flat came 5 s late: beyond max_lag_s
     assert spurious == 1  # the late switch matched nothing
 
@@ -53,6 +54,19 @@ def test_lead_window_stops_at_the_previous_transition():
     table, _ = lead_times(t, actual, pred, max_lead_s=10.0, max_lag_s=2.0)
     np.testing.assert_allclose(table["lead_s"], [1.0, 2.0])
     assert table["vision_switch_s"].tolist() == [4.0, 6.0]
+    np.testing.assert_allclose(table["lead_limit_s"], [10.0, 3.0])  # the second window starts at the change at 5 s
+    assert lead_kinds(table).tolist() == ["measured", "measured"]
+
+
+def test_lead_kinds_separate_measured_clipped_negative_and_missed_leads():
+    t = np.arange(40) * 0.5
+    actual = [F] * 10 + [A] * 10 + [F] * 10 + [D] * 10  # changes at 5, 10, 15 s
+    pred = [A] * 19 + [F] * 11 + [F] * 4 + [D] * 6  # A throughout (clipped), F 0.5 s early, D 2 s late
+    table, _ = lead_times(t, actual, pred, max_lead_s=4.0, max_lag_s=3.0)
+    assert lead_kinds(table).tolist() == ["clipped", "measured", "negative"]
+    assert table.loc[0, "lead_s"] == pytest.approx(table.loc[0, "lead_limit_s"]) == pytest.approx(4.0)
+    none = ["door"] * 40  # never shows the new terrain: every transition is missed
+    assert set(lead_kinds(lead_times(t, actual, none, max_lead_s=4.0, max_lag_s=3.0)[0])) == {"missed"}
 
 
 def test_accuracy_counts_unmatched_cluster_predictions_as_wrong():

@@ -158,6 +158,22 @@ def test_study_learns_the_colours_and_vision_leads(results):
     assert set(m["overall_accuracy"]) == set(MODELS) and "efficientnet" in m["backbone"]
     assert "ImageNet" in m["weights"]["pretrained"] and "random" in m["weights"]["random_init"]
     assert set(m["statistics"]) >= {"overall_accuracy", "lead_time_mean_s"}
+    assert all(r["unit"] == study.COMPARISON_UNIT for r in m["statistics"].values())
+    tested = [r for r in m["statistics"].values() if "p_holm" in r]
+    assert tested and all(r["family_size"] == len(tested) and r["p_holm"] >= r["p"] for r in tested)
+    for model in MODELS:
+        lead = m["lead_time_s"][model]
+        counts = [lead[k] for k in ("n_measured", "n_clipped", "n_negative", "n_missed")]
+        assert sum(counts) == lead["n_seeds"] * m["n_transitions"] and lead["n_seeds"] == 2
+        assert lead["window_s"] == {"max_lead_s": 4.0, "max_lag_s": 2.0}
+        seeds = res.per_seed[res.per_seed["model"] == model]
+        assert lead["n_measured"] == seeds["n_lead_measured"].sum()
+        assert lead["mean"] == pytest.approx(seeds["lead_time_mean_s"].mean())
+        assert lead["mean_all"] == pytest.approx(seeds["lead_time_mean_all_s"].mean())
+        kinds = [t["kind"] for t in lead["per_transition"]]
+        measured = [t["lead_s"] for t in lead["per_transition"] if t["kind"] == "measured"]
+        assert all(0 <= x < 4.0 + 1e-9 for x in measured)
+        assert set(kinds) <= {"measured", "clipped", "negative", "missed"}
     assert len(m["per_seed"]) == 2 * len(MODELS)
     pred = res.predictions
     assert set(pred[ROLE]) == {"test", "new_building"} and {"pred_pretrained", "filtered_random_init"} <= set(pred)
