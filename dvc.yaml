@@ -242,7 +242,12 @@ stages:
       - analysis/params_base.py
       - analysis/paths.py
       - analysis/plotting.py
-      - analysis/reference
+      - analysis/reference/__init__.py
+      - analysis/reference/compare.py
+      - analysis/reference/dissertation_values.yaml
+      - analysis/reference/metrics.py
+      - analysis/reference/rules.py
+      - analysis/reference/values.py
       - analysis/reporting.py
       - analysis/stats.py
       - environment.lock
@@ -289,7 +294,12 @@ stages:
       - analysis/params_base.py
       - analysis/paths.py
       - analysis/plotting.py
-      - analysis/reference
+      - analysis/reference/__init__.py
+      - analysis/reference/compare.py
+      - analysis/reference/dissertation_values.yaml
+      - analysis/reference/metrics.py
+      - analysis/reference/rules.py
+      - analysis/reference/values.py
       - analysis/reporting.py
       - analysis/stats.py
       - environment.lock
@@ -336,7 +346,12 @@ stages:
       - analysis/params_base.py
       - analysis/paths.py
       - analysis/plotting.py
-      - analysis/reference
+      - analysis/reference/__init__.py
+      - analysis/reference/compare.py
+      - analysis/reference/dissertation_values.yaml
+      - analysis/reference/metrics.py
+      - analysis/reference/rules.py
+      - analysis/reference/values.py
       - analysis/reporting.py
       - analysis/stats.py
       - environment.lock
@@ -388,6 +403,7 @@ stages:
       - analysis/modes/chapter.py
       - analysis/modes/clustering.py
       - analysis/modes/cycles.py
+      - analysis/modes/diagnostics.py
       - analysis/modes/evaluation.py
       - analysis/modes/labels.py
       - analysis/modes/mocap.py
@@ -396,7 +412,12 @@ stages:
       - analysis/params_base.py
       - analysis/paths.py
       - analysis/plotting.py
-      - analysis/reference
+      - analysis/reference/__init__.py
+      - analysis/reference/compare.py
+      - analysis/reference/dissertation_values.yaml
+      - analysis/reference/metrics.py
+      - analysis/reference/rules.py
+      - analysis/reference/values.py
       - analysis/reporting.py
       - analysis/stats.py
       - analysis/vision
@@ -436,10 +457,13 @@ stages:
       - analysis/coordination/__init__.py
       - analysis/coordination/baselines.py
       - analysis/coordination/chapter.py
+      - analysis/coordination/convergence.py
       - analysis/coordination/experiments.py
+      - analysis/coordination/metrics.py
       - analysis/coordination/model.py
       - analysis/coordination/plots.py
       - analysis/coordination/realmocap.py
+      - analysis/coordination/report.py
       - analysis/coordination/search.py
       - analysis/coordination/splits.py
       - analysis/coordination/summary.py
@@ -478,9 +502,15 @@ stages:
       - analysis/realtime/mxtp.py
       - analysis/realtime/params.py
       - analysis/realtime/predictor.py
+      - analysis/realtime/report.py
       - analysis/realtime/safety.py
       - analysis/realtime/sources.py
-      - analysis/reference
+      - analysis/reference/__init__.py
+      - analysis/reference/compare.py
+      - analysis/reference/dissertation_values.yaml
+      - analysis/reference/metrics.py
+      - analysis/reference/rules.py
+      - analysis/reference/values.py
       - analysis/reporting.py
       - analysis/stats.py
       - environment.lock

@@ -536,8 +536,9 @@ def results_table(results: Iterable[tuple[str, Mapping[str, Any]]] | Mapping[str
     pandas.DataFrame
         One row per result: ``name``, ``test``, ``statistic`` (t or F),
         ``dof``, ``p``, ``p_lower``/``p_upper`` (TOST), ``estimate`` (mean
-        difference), ``ci_low``/``ci_high`` with ``ci_level``, effect sizes
-        and ``decision``.
+        difference), ``ci_low``/``ci_high`` with ``ci_level``, effect sizes,
+        ``p_holm`` (where the result belongs to an adjusted family), ``decision``
+        (from ``p_holm`` when present) and ``unit`` (the unit of analysis).
 
     Examples
     --------
@@ -564,11 +565,16 @@ def results_table(results: Iterable[tuple[str, Mapping[str, Any]]] | Mapping[str
         row["ci_level"] = r.get("ci_level", 0.95 if "ci95" in r else np.nan)
         for k in _EFFECT_KEYS:
             row[k] = r.get(k, np.nan)
+        row["p_holm"] = r.get("p_holm", np.nan)
+        # within a family of tests the verdict is the Holm-adjusted one (adjust_family)
         if "equivalent" in r:
-            row["decision"] = "equivalent" if r["equivalent"] else "not shown equivalent"
+            eq = r.get("equivalent_holm", r["equivalent"])
+            row["decision"] = "equivalent" if eq else "not shown equivalent"
         else:
             alpha = r.get("alpha", 0.05)
-            row["decision"] = "significant" if row["p"] < alpha else "not significant"
+            p_used = r.get("p_holm", row["p"])
+            row["decision"] = "significant" if p_used < alpha else "not significant"
+        row["unit"] = r.get("unit", "")
         rows.append(row)
     return pd.DataFrame(rows)
 

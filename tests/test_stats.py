@@ -374,3 +374,12 @@ def test_subject_means_average_repeats_per_subject_before_a_test():
     assert len(m) == 6 and set(m["n_repeats"]) == {2}
     wide = m.pivot(index="subject", columns="cond", values="v")
     assert paired_ttest(wide["y"], wide["x"])["dof"] == 2  # three subjects, not six repeats
+
+
+def test_results_table_takes_the_verdict_from_the_holm_adjusted_p():
+    from analysis.stats import adjust_family, results_table
+
+    fam = adjust_family({"a": {"p": 0.03, "test": "t"}, "b": {"p": 0.04, "test": "t"}}, family="f")
+    t = results_table(fam).set_index("name")
+    assert list(t["decision"]) == ["not significant", "not significant"]  # raw p < 0.05, adjusted 0.06 / 0.06
+    assert results_table({"a": {"p": 0.03, "test": "t"}}).loc[0, "decision"] == "significant"
