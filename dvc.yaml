@@ -504,6 +504,7 @@ stages:
       - analysis/realtime/predictor.py
       - analysis/realtime/report.py
       - analysis/realtime/safety.py
+      - analysis/realtime/sensitivity.py
       - analysis/realtime/sources.py
       - analysis/reference/__init__.py
       - analysis/reference/compare.py

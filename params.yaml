@@ -431,6 +431,8 @@ realtime:
   control_rate_hz: 200          # the OSL's default control loop (5 ms)
   udp_s: 10.0                   # real-time-paced loopback runs (latency, fault injection)
   gain_sweep_kp: [20.0, 50.0, 100.0, 150.0, 300.0, 600.0]   # N m / rad; bench-top stiffness vs response
+  artefact_scales: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0]   # scale of the live artefacts relative to the generator's
+                                # assumed magnitudes (alpha: hd + alpha * (realtime - hd); 1 = the live input, 0 = HD)
   max_lag_s: 0.5
   progress: false
   plant:                        # OSL-like knee (and ankle); assumptions, not measured on the OSL

@@ -11,6 +11,7 @@ module                                          what
 :mod:`analysis.realtime.controller`             the control loop, frame log (parquet), clean shutdown
 :mod:`analysis.realtime.evaluation`             RMSE, lag, covariate-shift gap, latency summary, noise augmentation, faults
 :mod:`analysis.realtime.experiments`            the chapter's experiments
+:mod:`analysis.realtime.sensitivity`            the covariate-shift gap against the scale of the live artefacts
 :mod:`analysis.realtime.chapter`                the entry point ``run(params) -> RealtimeResult`` (``notebooks/07_realtime.ipynb``)
 :mod:`analysis.realtime.config`                 params section -> controller configuration
 :mod:`analysis.realtime.report`                 the notebook's result sentences, built from the metrics

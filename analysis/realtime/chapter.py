@@ -16,6 +16,7 @@ import pandas as pd
 
 from .. import chapters
 from . import experiments as ex
+from . import sensitivity as sens
 from .config import model_path
 from .evaluation import latency_summary, with_covariate_shift
 
@@ -28,7 +29,7 @@ if TYPE_CHECKING:
     from .controller import Controller
     from .params import RealtimeParams
 
-__all__ = ["RealtimeResult", "run"]
+__all__ = ["RealtimeResult", "run", "sensitivity_run"]
 
 SCORE_KEYS: tuple[str, ...] = ("rmse_predicted_deg", "rmse_actuated_deg", "lag_s", "lag_predicted_s")
 
@@ -65,6 +66,13 @@ class RealtimeResult(chapters.ChapterResult):
         The fault-injection run (:func:`~analysis.realtime.experiments.fault_injection_run`).
     default_kp_nm_per_rad
         The position stiffness of every replay but the sweep (``plant.kp_nm_per_rad``), marked on the sweep's figure.
+    sensitivity
+        The covariate-shift gap of the default model over ``artefact_scales``
+        (:func:`~analysis.realtime.sensitivity.covariate_shift_sensitivity`, with ``alpha_at_dissertation_gap``,
+        ``unit`` and ``note``): ``covariate_shift_sensitivity`` of the metrics.
+    dissertation_gap
+        The dissertation's gap (degrees) and its source label (:func:`~analysis.realtime.sensitivity.dissertation_gap`),
+        drawn on the sensitivity figure; not in the metrics.
     """
 
     chapter = chapters.chapter("realtime")
@@ -84,6 +92,8 @@ class RealtimeResult(chapters.ChapterResult):
     udp: dict[str, Any] = field(repr=False)
     fault_injection: dict[str, Any] = field(repr=False)
     default_kp_nm_per_rad: float | None = None
+    sensitivity: dict[str, Any] | None = None
+    dissertation_gap: tuple[float, str] | None = None
 
     @property
     def data_source(self) -> str:
@@ -116,6 +126,7 @@ class RealtimeResult(chapters.ChapterResult):
         ``covariate_shift_gap_deg`` / ``covariate_shift_gap_actuated_deg`` (top level: the default model; inside
         ``noise_trained`` and ``clean_twin``: that model) are the real-time minus the HD input's RMSE of the
         predicted / actuated knee (:func:`~analysis.realtime.evaluation.covariate_shift_gap`).
+        ``covariate_shift_sensitivity`` (when computed): that gap with the live artefacts scaled by alpha.
         """
         nt, fi, m = self.noise_table, self.fault_injection, self.default_model
         inputs = {"realtime": _scores(self.runs["realtime"][0]), "hd": _scores(self.runs["hd"][0])}
@@ -124,7 +135,7 @@ class RealtimeResult(chapters.ChapterResult):
             key: with_covariate_shift({v: _scores(nt.loc[(model, v)]) for v in ("realtime", "hd")})
             for key, model in (("noise_trained", "noise_trained"), ("clean_twin", "clean"))
         }
-        return {
+        out = {
             "input": inputs,
             "covariate_shift_gap_deg": gaps["covariate_shift_gap_deg"],
             "covariate_shift_gap_actuated_deg": gaps["covariate_shift_gap_actuated_deg"],
@@ -146,6 +157,9 @@ class RealtimeResult(chapters.ChapterResult):
             },
             "frames": len(self.live.realtime),
         }
+        if self.sensitivity is not None:
+            out["covariate_shift_sensitivity"] = dict(self.sensitivity)
+        return out
 
     def figures(self) -> dict[str, Figure]:
         """The chapter's figures by file stem (saved under ``figures/ch7/``)."""
@@ -154,7 +168,13 @@ class RealtimeResult(chapters.ChapterResult):
             "stiffness_vs_response": self.stiffness_figure(),
             "latency": self.latency_figure(),
             "fault_injection": self.fault_figure(),
+            **({"covariate_shift_sensitivity": self.sensitivity_figure()} if self.sensitivity is not None else {}),
         }
+
+    def sensitivity_figure(self) -> Figure:
+        """The covariate-shift gap against the scale of the live artefacts, the dissertation's gap as a line."""
+        target, label = self.dissertation_gap if self.dissertation_gap is not None else (None, None)
+        return sens.sensitivity_figure(self.sensitivity, target, label)
 
     def _knee_panel(self, ax, ctl, title: str, span_s: tuple[float, float] = (20.0, 26.0)) -> None:
         from ..plotting import PALETTE
@@ -288,6 +308,7 @@ def run(params: RealtimeParams, *, progress: bool | None = None) -> RealtimeResu
     udp_compute = latency_summary(udp["log"]["compute_ms"].to_numpy(), frame_period_ms)
     e2e = latency_summary(udp["e2e_ms"], frame_period_ms)
     fi = ex.fault_injection_run(default_model, live.realtime, params, rate_hz=rate)
+    sensitivity, target = sensitivity_run(default_model, live, params)
     return RealtimeResult(
         live=live,
         train_index=train_index,
@@ -304,4 +325,35 @@ def run(params: RealtimeParams, *, progress: bool | None = None) -> RealtimeResu
         udp=udp,
         fault_injection=fi,
         default_kp_nm_per_rad=float(params.plant.kp_nm_per_rad),
+        sensitivity=sensitivity,
+        dissertation_gap=target,
     )
+
+
+def sensitivity_run(
+    artifact: ModelArtifact, live: ex.LiveInput, params: RealtimeParams
+) -> tuple[dict[str, Any], tuple[float, str]]:
+    """The covariate-shift gap of ``artifact`` over ``params.artefact_scales`` on the live trial, with the alpha at
+    which it reaches the dissertation's gap; returns (the metrics' ``covariate_shift_sensitivity``, the
+    dissertation's gap and its source). Prediction only: the replay's predictions, batched."""
+    knee = list(artifact.target_channels).index(ex.KNEE)
+    max_abs = params.safety.max_abs_angle_deg
+
+    def predict(frames: np.ndarray) -> np.ndarray:
+        return sens.controller_predictions(artifact, frames, max_abs_angle_deg=max_abs)[:, knee]
+
+    out: dict[str, Any] = sens.covariate_shift_sensitivity(
+        predict,
+        live.hd,
+        live.realtime,
+        live.actual_knee_deg,
+        params.artefact_scales,
+        rate_hz=live.rate_hz,
+        skip_s=params.skip_s,
+    )
+    target = sens.dissertation_gap()
+    out["alpha_at_dissertation_gap"] = sens.alpha_at_gap(out["alphas"], out["gap_deg"], target[0])
+    out["reference_id"] = sens.REFERENCE_ID
+    out["unit"] = sens.UNIT
+    out["note"] = sens.NOTE
+    return out, target

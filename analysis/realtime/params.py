@@ -163,6 +163,10 @@ class RealtimeParams(Section):
         Seconds of the loopback-UDP latency run and of the fault-injection run (real-time pace).
     gain_sweep_kp
         Position stiffnesses (N m / rad) of the stiffness-vs-response sweep.
+    artefact_scales
+        Scale of the live artefacts relative to the generator's assumed magnitudes (alpha; the input is
+        ``hd + alpha * (realtime - hd)``): the grid of the covariate-shift sensitivity. Starts at 0 (the HD
+        input), strictly increasing; 1 is the generator's live input.
     max_lag_s
         Search range of the cross-correlation lag.
     progress
@@ -181,6 +185,7 @@ class RealtimeParams(Section):
     control_rate_hz: int = Field(ge=10, le=10_000)
     udp_s: float = Field(gt=0)
     gain_sweep_kp: list[float] = Field(min_length=1)
+    artefact_scales: list[float] = Field(default_factory=lambda: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0], min_length=2)
     max_lag_s: float = Field(gt=0)
     progress: bool = False
     plant: RealtimePlantParams
@@ -196,4 +201,7 @@ class RealtimeParams(Section):
                 raise ValueError(f"safety.{name}: lower bound must be below upper bound")
         if any(k <= 0 for k in self.gain_sweep_kp):
             raise ValueError("gain_sweep_kp: stiffnesses must be positive")
+        a = self.artefact_scales
+        if a[0] != 0 or any(y <= x for x, y in zip(a, a[1:], strict=False)):
+            raise ValueError("artefact_scales: must start at 0 (the HD input) and be strictly increasing")
         return self

@@ -26,6 +26,7 @@ __all__ = [
     "gain_sweep_sentence",
     "lag_sentence",
     "noise_training_sentence",
+    "sensitivity_sentence",
     "timing_sentence",
 ]
 
@@ -134,6 +135,37 @@ def noise_training_sentence(m: Mapping[str, Any]) -> str:
     )
 
 
+def sensitivity_sentence(m: Mapping[str, Any]) -> str:
+    """The covariate-shift gap over the scale alpha of the live artefacts, and where it reaches the dissertation's.
+
+    Examples
+    --------
+    >>> s = {"alphas": [0.0, 1.0, 4.0], "rmse_predicted_deg": [6.0, 7.0, 15.0], "gap_deg": [0.0, 1.0, 9.0],
+    ...      "alpha_at_dissertation_gap": None}
+    >>> print(sensitivity_sentence({"covariate_shift_sensitivity": s}))
+    Sensitivity to the size of the live artefacts (alpha scales them; alpha = 1 is the generator's assumed magnitudes): from alpha 0 to 4 the prediction RMSE goes from 6.0 to 15.0 deg and the gap from +0.0 to +9.0 deg; at alpha = 1 the gap is +1.0 deg. Within the grid the gap does not reach the dissertation's.
+    >>> s["alpha_at_dissertation_gap"] = 3.25
+    >>> print(sensitivity_sentence({"covariate_shift_sensitivity": s}).split(". ")[-1])
+    The gap reaches the dissertation's at alpha = 3.25 (linear interpolation between grid points), 3.25 times the assumed artefacts.
+    """
+    s = m["covariate_shift_sensitivity"]
+    a, rmse, gap = s["alphas"], s["rmse_predicted_deg"], s["gap_deg"]
+    out = (
+        "Sensitivity to the size of the live artefacts (alpha scales them; alpha = 1 is the generator's assumed "
+        f"magnitudes): from alpha {a[0]:g} to {a[-1]:g} the prediction RMSE goes from {rmse[0]:.1f} to "
+        f"{rmse[-1]:.1f} deg and the gap from {gap[0]:+.1f} to {gap[-1]:+.1f} deg"
+    )
+    one = [g for x, g in zip(a, gap, strict=True) if x == 1]
+    out += f"; at alpha = 1 the gap is {one[0]:+.1f} deg." if one else "."
+    hit = s["alpha_at_dissertation_gap"]
+    if hit is None:
+        return out + " Within the grid the gap does not reach the dissertation's."
+    return (
+        out + f" The gap reaches the dissertation's at alpha = {hit:.2f} (linear interpolation between grid points), "
+        f"{hit:.2f} times the assumed artefacts."
+    )
+
+
 def timing_sentence(m: Mapping[str, Any]) -> str:
     """Per-frame compute, deadline misses and the send-to-command delay over loopback UDP.
 
@@ -176,6 +208,7 @@ def findings(m: Mapping[str, Any], default_kp: float | None = None) -> str:
         lag_sentence(m),
         gain_sweep_sentence(m, default_kp),
         noise_training_sentence(m),
+        *([sensitivity_sentence(m)] if "covariate_shift_sensitivity" in m else []),
         timing_sentence(m),
         fault_sentence(m),
     ]
