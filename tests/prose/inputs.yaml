@@ -5,3 +5,6 @@ docs/reviewer_guide.md:
   "2.22 s": "the mean of the base model's column of the dissertation's Table 6.2, a dissertation value"
 docs/synthetic_patterns.md:
   "(1.7° for the sprint": "the truncation error that justified the 12-harmonic design parameter (a design note, not a run result)"
+params.yaml:
+  "(~0.9-1.6 s)": "published stride durations of walking and stairs that justify min/max_cycle_s (an input)"
+  "(Table 6.2 max 4.5 s)": "the dissertation's largest lead time in Table 6.2 (4.517 s), rounded"

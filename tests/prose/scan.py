@@ -77,7 +77,7 @@ def input_numbers(root: Path = ROOT) -> set[float]:
 
 
 def prose_blocks(root: Path = ROOT) -> Iterator[tuple[str, str, str]]:
-    """``(file, place, text)`` of every notebook markdown cell, the README and every doc."""
+    """``(file, place, text)`` of every notebook markdown cell, the README, every doc and ``params.yaml``'s comments."""
     for nb in sorted((root / "notebooks").glob("*.ipynb")):
         cells = json.loads(nb.read_text(encoding="utf-8"))["cells"]
         for i, c in enumerate(cells):
@@ -85,6 +85,8 @@ def prose_blocks(root: Path = ROOT) -> Iterator[tuple[str, str, str]]:
                 yield nb.relative_to(root).as_posix(), f"cell {i}", "".join(c["source"])
     for md in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
         yield md.relative_to(root).as_posix(), "text", md.read_text(encoding="utf-8")
+    lines = (root / "params.yaml").read_text(encoding="utf-8").splitlines()
+    yield "params.yaml", "comments", "\n".join(line.split("#", 1)[1] for line in lines if "#" in line)
 
 
 #: A region of a document that states published values or parameters with their sources (an allow-list in place).
