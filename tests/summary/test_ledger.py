@@ -176,3 +176,21 @@ def test_check_command_fails_on_each_injected_fault(tmp_path, monkeypatch, capsy
     assert cli.main(["check", "--profile", "default"]) == 1
     err = capsys.readouterr().err
     assert "observed range" in err and "wrong profile" in err and "stale" in err
+
+
+def test_the_forest_plot_places_each_finding_against_its_band(rows):
+    from analysis.summary.forest import deviation, forest_figure, forest_rows
+
+    led = build_ledger(rows, [], profile="default")
+    fr = {r["id"]: r for r in forest_rows(led, reference={"ch7.lag_s": 0.2})}
+    assert all(r["status"] in ("reproduced", "unexplained") for r in fr.values())
+    # the agreeing findings sit inside their band, the disagreeing one outside
+    for r in fr.values():
+        inside = (
+            abs(r["x"]) <= 1 if r["band"] == "two-sided" else (r["x"] <= 0 if r["band"] == "upper" else r["x"] >= 0)
+        )
+        assert inside == (r["status"] == "reproduced"), r
+    assert fr["ch7.lag_s"]["reference_x"] == deviation(by_id(load_reference_values())["ch7.lag_s"], 0.2)[0] > 0
+    assert "ch5.r_ratio_peak_k" not in fr and "ch4.rom_flat_knee_deg" not in fr  # not findings / not numeric
+    fig = forest_figure(led, {"ch7.lag_s": 0.2}, reference_label="full profile")
+    assert len(fig.axes[0].get_yticklabels()) == len(fr)
