@@ -13,7 +13,7 @@ Examples
 >>> (row["dissertation"], row["this run"], row["agrees"])
 ('3 clusters', 'hac: 3', 'yes')
 >>> list(table.columns)
-['id', 'quantity', 'where', 'dissertation', 'this run', 'agrees', 'rule']
+['id', 'kind', 'quantity', 'where', 'dissertation', 'this run', 'agrees', 'rule']
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from .values import ReferenceValue, load_reference_values
 __all__ = ["COLUMNS", "comparison_table"]
 
 #: The table's columns.
-COLUMNS: tuple[str, ...] = ("id", "quantity", "where", "dissertation", "this run", "agrees", "rule")
+COLUMNS: tuple[str, ...] = ("id", "kind", "quantity", "where", "dissertation", "this run", "agrees", "rule")
 
 
 def comparison_table(
@@ -60,8 +60,9 @@ def comparison_table(
     -------
     pandas.DataFrame
         One row per reference value whose metric lives in ``results_key``, in the values
-        file's order, with the columns of :data:`COLUMNS`; ``agrees`` is one of
-        ``yes``, ``no``, ``n/a``, ``missing``.
+        file's order, with the columns of :data:`COLUMNS`; ``kind`` says whether the value is a
+        finding (counted as reproduced or not), a calibrated input or true by construction (never
+        counted) or for information; ``agrees`` is one of ``yes``, ``no``, ``n/a``, ``missing``.
     """
     values = list(values) if values is not None else load_reference_values()
     run = ChapterMetrics(results_key, "run", data_source, profile, dict(metrics))
@@ -73,6 +74,7 @@ def comparison_table(
         rows.append(
             {
                 "id": v.id,
+                "kind": v.kind,
                 "quantity": v.quantity,
                 "where": v.where.label(),
                 "dissertation": v.display_value(),

@@ -498,32 +498,35 @@ values:
   - id: ch4.benchtop_predicted_knee_rmse_deg
     chapter: 4
     kind: finding
-    quantity: Bench-top test, knee RMS error of the network's predictions (recorded treadmill input)
+    quantity: Bench-top test, knee RMS error of the network's predictions (live treadmill input)
     value: 5.62
     unit: deg
     where: {section: "4.3.4 Bench-top test", figure: "Figure 4.8"}
     quote: "the average RMS error was 5.62 degrees for the network predictions and 7.38 degrees for the actuated trajectory"
-    metric: {chapter: ch7, path: [input.hd.rmse_predicted_deg, rmse_predicted_deg.hd, hd.rmse_predicted_deg]}
+    metric: {chapter: ch7, path: [input.realtime.rmse_predicted_deg]}
+    note: "The bench-top test used live input: 'A real-time controller built using Xsens Python SDK acquired live kinematics as inputs' and 'The real-time benchtop test, however, used only real-time (non-HD processed) data' (sections 4.2.5, 4.2.8), with a network 'pretrained on offline flat-ground walking data'. Read here from Chapter 7's live-input replay of the unseen treadmill subject with the Chapter 4 default model (trained on every activity), the same run as the Chapter 7 rows: the package simulates one such session."
     rule: *rmse_rule
   - id: ch4.benchtop_actuated_knee_rmse_deg
     chapter: 4
     kind: finding
-    quantity: Bench-top test, knee RMS error of the actuated trajectory (recorded treadmill input)
+    quantity: Bench-top test, knee RMS error of the actuated trajectory (live treadmill input)
     value: 7.38
     unit: deg
     where: {section: "4.3.4 Bench-top test", figure: "Figure 4.8"}
     quote: "the average RMS error was 5.62 degrees for the network predictions and 7.38 degrees for the actuated trajectory"
-    metric: {chapter: ch7, path: [input.hd.rmse_actuated_deg, rmse_actuated_deg.hd, hd.rmse_actuated_deg]}
+    metric: {chapter: ch7, path: [input.realtime.rmse_actuated_deg]}
+    note: "Live input, as the bench-top test (see ch4.benchtop_predicted_knee_rmse_deg)."
     rule: *rmse_rule
   - id: ch4.benchtop_lag_s
     chapter: 4
     kind: finding
-    quantity: Bench-top test, lag of the leg's response
+    quantity: Bench-top test, lag of the leg's response (live treadmill input)
     value: 0.05
     unit: s
     where: {section: "4.3.4 Bench-top test", figure: "Figure 4.8"}
     quote: "There was lag of 0.05 seconds in the response of the OSL."
-    metric: {chapter: ch7, path: [input.hd.lag_s, lag_s.hd, hd.lag_s]}
+    metric: {chapter: ch7, path: [input.realtime.lag_s]}
+    note: "Live input, as the bench-top test (see ch4.benchtop_predicted_knee_rmse_deg)."
     rule: &lag_rule {kind: at_most, tolerance: 0.0, why: "'less than 0.05 seconds' (section 4.4 and 7.3)"}
 
   # ---------------------------------------------------------------- Chapter 5: unsupervised modes
@@ -806,13 +809,13 @@ values:
     chapter: 7
     kind: finding
     quantity: Covariate shift of live input, knee prediction RMS error live minus offline (processed) input
-    value: 12.0
+    value: 13.63
     unit: deg
-    where: {section: "7.2 Results and 4.3.4 Bench-top test", figure: "Figures 7.2, 4.8"}
+    where: {section: "7.2 Results and 4.3 Results", figure: "Figure 7.2, Table 4.3"}
     quote: "RMS error was 17.62 degrees for the network predictions and 10.38 degrees for the actuated trajectory"
-    derived: "17.62 - 5.62"
-    also_quote: "the average RMS error was 5.62 degrees for the network predictions"
-    note: "Derived: 17.62 deg with live input (section 7.2) minus 5.62 deg with the recorded, processed input of the bench-top test (section 4.3.4)."
+    derived: "17.62 - 3.99"
+    also_quote: "Flat ground | 4.99 50.31 9.93 3.99 77.15 5.18"
+    note: "Derived as the text compares: 17.62 deg with live input (section 7.2) against 'the offline results seen in Fig. 4.4 for flat ground activity', the flat-ground knee RMS error of Table 4.3 (3.99 deg) on processed (HD) input. Not against the bench-top test's 5.62 deg, which also used live input (section 4.2.5)."
     metric: {chapter: ch7, path: [covariate_shift_gap_deg]}
     rule: {kind: within_abs, tolerance: 4.0, why: "4 deg: a third of the dissertation's gap, which tells a shift of its size from none and from a doubling"}
   - id: ch7.lag_s

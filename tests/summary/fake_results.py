@@ -92,10 +92,12 @@ def chapter_metrics() -> dict[str, dict]:
         },
     }
     ch7 = {
-        "rmse_predicted_deg": {"realtime": 14.0, "hd": 5.0, "noise_trained": 8.0},
-        "rmse_actuated_deg": {"realtime": 9.0, "hd": 6.5, "noise_trained": 7.0},
+        "input": {
+            "realtime": {"rmse_predicted_deg": 8.0, "rmse_actuated_deg": 7.0, "lag_s": 0.04},
+            "hd": {"rmse_predicted_deg": 5.0, "rmse_actuated_deg": 6.5, "lag_s": 0.04},
+        },
         "lag_s": {"realtime": 0.04, "hd": 0.04, "noise_trained": 0.04},
-        "covariate_shift_gap_deg": 9.0,
+        "covariate_shift_gap_deg": 11.0,
     }
     return {"ch3": ch3, "ch4": ch4, "ch5": ch5, "ch6": ch6, "ch7": ch7}
 
