@@ -15,8 +15,9 @@ A known difference says why one *finding* of the dissertation (a reference value
 ``evidence``
     what in this package demonstrates the cause: a metric (``ch4:default_model.still_improving``),
     a figure (``ch7/gain_sweep.png`` under ``figures/``) or a notebook section, each with what it
-    ``shows``. An item ``issue: N`` says that the experiment that would demonstrate the cause is
-    not built yet (issue N): the difference is then reported as a hypothesis, not as explained.
+    ``shows``. An item ``issue: N`` (an open issue builds it) or ``todo: <experiment>`` (no issue yet) says
+    that the experiment that would demonstrate the cause is not built yet: the difference is then
+    reported as a hypothesis, not as explained.
 
 When the finding agrees again, its entry is stale and the check fails until it is removed.
 
@@ -52,7 +53,7 @@ Profile = Literal["smoke", "default", "full"]
 
 
 class Evidence(BaseModel):
-    """One piece of evidence for a cause: exactly one of ``metric``, ``figure``, ``notebook``, ``issue``."""
+    """One piece of evidence for a cause: exactly one of ``metric``, ``figure``, ``notebook``, ``issue``, ``todo``."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -60,26 +61,31 @@ class Evidence(BaseModel):
     figure: str | None = Field(default=None, pattern=r"^[\w./-]+\.(png|svg)$")
     notebook: str | None = Field(default=None, pattern=r"^notebooks/[\w.-]+\.ipynb(#[\w-]+)?$")
     issue: int | None = Field(default=None, ge=1)
+    todo: str | None = Field(default=None, min_length=10)
     shows: str = Field(min_length=10)
 
     @model_validator(mode="after")
     def _one(self) -> Evidence:
-        given = [k for k in ("metric", "figure", "notebook", "issue") if getattr(self, k) is not None]
+        given = [k for k in ("metric", "figure", "notebook", "issue", "todo") if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError(f"an evidence item names exactly one of metric, figure, notebook, issue (got {given})")
+            raise ValueError(
+                f"an evidence item names exactly one of metric, figure, notebook, issue, todo (got {given})"
+            )
         return self
 
     @property
     def pending(self) -> bool:
-        """The demonstrating experiment is not built yet (an ``issue`` item)."""
-        return self.issue is not None
+        """The demonstrating experiment is not built yet (an ``issue`` or ``todo`` item)."""
+        return self.issue is not None or self.todo is not None
 
     def label(self) -> str:
         """``metric ch4:default_model.still_improving`` and the like."""
         for k in ("metric", "figure", "notebook"):
             if getattr(self, k) is not None:
                 return f"{k} {getattr(self, k)}"
-        return f"issue {self.issue} (not built yet)"
+        if self.issue is not None:
+            return f"issue {self.issue} (not built yet)"
+        return f"experiment not built yet ({self.todo})"
 
 
 class KnownDifference(BaseModel):

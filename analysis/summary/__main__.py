@@ -99,8 +99,8 @@ def main(argv: list[str] | None = None) -> int:
         for msg in bad:
             print(f"FAIL {msg}", file=sys.stderr)
         for lr in ledger.by_status("hypothesised difference"):
-            pending = ", ".join(str(e.issue) for e in lr.difference.evidence if e.pending)
-            print(f"note {lr.row.ref.id}: cause not yet demonstrated (issue {pending})", file=sys.stderr)
+            pending = "; ".join(e.label() for e in lr.difference.evidence if e.pending)
+            print(f"note {lr.row.ref.id}: cause not yet demonstrated ({pending})", file=sys.stderr)
         print(ledger.headline(), file=sys.stderr if bad else sys.stdout)
         print(f"summary check: {len(bad)} problem(s)", file=sys.stderr if bad else sys.stdout)
         return 1 if bad else 0

@@ -87,8 +87,10 @@ def _evidence_html(lr: LedgerRow, notebook_pages: dict[str, str]) -> str:
             )
         elif e.metric is not None:
             what = f"metric <code>{_e(e.metric)}</code>"
-        else:
+        elif e.issue is not None:
             what = f"<em>issue {e.issue}: not built yet</em>"
+        else:
+            what = f"<em>not built yet: {_e(e.todo)}</em>"
         items.append(f"<li>{what}: {_e(e.shows)}</li>")
     return "<ul>" + "".join(items) + "</ul>"
 

@@ -103,6 +103,8 @@ def test_a_cause_not_yet_demonstrated_is_a_hypothesis_not_an_explanation(rows, t
     d = _diff(evidence=[{"issue": 20, "shows": "a cohort with the structure of real people"}])
     status, led = _status(rows, [d])
     assert status == "hypothesised difference"
+    todo = _diff(evidence=[{"todo": "a CNN with a shorter window", "shows": "whether the misses go away"}])
+    assert _status(rows, [todo])[0] == "hypothesised difference" and "not built yet" in todo.evidence[0].label()
     assert _messages(led, [d], tmp_path) == []  # an entry, so no failure; but not counted as explained
     c = led.counts()
     assert c["hypothesised_difference"] == 1 and c["known_difference"] == 0
