@@ -1,1 +1,318 @@
-differences: []
+# Known differences from the dissertation: claims, each checked on every run by
+# `python -m analysis.summary check` (analysis/summary/ledger.py). Schema and rules:
+# analysis/reference/differences.py. One entry per finding (a reference value of kind `finding` in
+# dissertation_values.yaml) that this package does not reproduce on a profile:
+#
+#   id        the finding
+#   profiles  the profiles the claim is made for (a disagreement on any other profile is unexplained)
+#   observed  [low, high]: the range this run's value was observed in, on those profiles: the value of the
+#             default-profile run of the commit that last edited the entry, widened by 10 % of it (20 % for
+#             p-values, on a log scale: see each entry) so that a change of thread count or BLAS does not
+#             trip it; for a comparison the number of its conditions that hold. A value outside fails the check.
+#   cause     the mechanism that makes this run differ (not the symptom)
+#   evidence  what in this package shows the cause: a metric (chapter:path in results/<chapter>/metrics.json),
+#             a figure (under figures/) or a notebook; `issue: N` marks the experiment that would demonstrate
+#             the cause as not built yet, and the difference is then reported as a hypothesis, not explained.
+#
+# When a finding agrees again its entry is stale and the check fails until it is removed; when a value moves
+# out of its range the claim is re-examined (new evidence, or a new cause), never widened to fit.
+
+differences:
+  # ------------------------------------------------------------------ Chapter 3
+  - id: ch3.cnn_beats_instantaneous_rca
+    profiles: [default]
+    observed: [0, 0]
+    cause: >-
+      The instantaneous lookup is already right almost everywhere: the synthetic Tango error is small next to the
+      regions and has no repeatable pattern per map (its map bias is redrawn for every trial), so a time-history
+      model has nothing systematic to correct, and the windowed CNN's lag at every region boundary costs it
+      accuracy. In the dissertation a reused area-description file gives a repeatable, position-dependent error.
+    evidence:
+      - {metric: "ch3:rca_percent.instantaneous", shows: "the lookup's accuracy in every map and speed, near its ceiling"}
+      - {metric: "ch3:diagnostics.error_field_repeatability", shows: "the estimate's spatial error pattern correlates no more between trials of the same map than between trials of different maps: nothing map-specific to learn"}
+      - {metric: "ch3:diagnostics.region_accuracy", shows: "where each classifier is wrong: the CNN loses accuracy in every region piece, most in the short single step"}
+      - {issue: 20, shows: "Chapter 3 rerun with a persistent, spatially correlated map distortion per subject and map (the cohort version 2)"}
+  - id: ch3.cnn_faster_transition_detection
+    profiles: [default]
+    observed: [0, 0]
+    cause: >-
+      The lookup switches on the first estimate inside a region, and with a small, non-repeatable error it
+      rarely switches falsely; the CNN decides from a window of past estimates and so lags at each boundary.
+      The dissertation's CNN was faster because its lookup was disturbed by a repeatable map error near the boundaries.
+    evidence:
+      - {metric: "ch3:diagnostics.transition_detection", shows: "signed detection delays per classifier and transition type: the CNN late, the lookup on time"}
+      - {metric: "ch3:diagnostics.error_field_repeatability", shows: "no map-specific error pattern in the synthetic estimates"}
+      - {issue: 20, shows: "the comparison rerun on estimates with a persistent map distortion"}
+  - id: ch3.cnn_max_temporal_error_fast_s
+    profiles: [default]
+    observed: [0.78, 0.95]
+    cause: >-
+      The CNN's largest delays at fast speed occur at the platform and flight boundaries, where its window of past
+      estimates still holds the previous region; why they exceed the window's length is not established.
+    evidence:
+      - {metric: "ch3:diagnostics.transition_detection_by_piece", shows: "the largest absolute delay per pair of region pieces and classifier"}
+      - {issue: 20, shows: "the comparison rerun on estimates with a persistent map distortion"}
+  - id: ch3.no_missed_transitions_map4_map8_comfortable
+    profiles: [default]
+    observed: [9, 11]
+    cause: >-
+      The CNN misses the short single step: its visits last about as long as the CNN's window of 20 estimates
+      (320 ms), so a window ending inside the step is mostly filled with the region before it; the lookup, which
+      needs one estimate inside the step, misses almost none.
+    evidence:
+      - {metric: "ch3:diagnostics.region_accuracy", shows: "the single step's mean visit duration and each classifier's accuracy inside it"}
+      - {metric: "ch3:diagnostics.transition_detection_by_piece", shows: "missed transitions per pair of region pieces: the CNN's misses are the transitions into and out of the single step"}
+  # ------------------------------------------------------------------ Chapter 4
+  - id: ch4.rmse_flat_knee_deg
+    profiles: [default]
+    observed: [7.46, 9.12]
+    cause: &ch4_knee_cause >-
+      The default profile stops the repeated experiments' training while validation RMSE is still falling (a
+      fixed, small number of epochs on a subset of windows, for the 2-core budget), and the synthetic right knee
+      carries timing and gain jitter of its own that the other joints cannot reveal, so part of its error is a
+      floor no predictor can go below. How much of the gap each explains is not yet measured.
+    evidence: &ch4_knee_evidence
+      - {metric: "ch4:convergence.exp1", shows: "how many of the activity experiment's models were still improving when training stopped (the validation curve's last 20 % lowered the best RMSE by at least 2 %)"}
+      - {metric: "ch4:rmse_deg.flat.ankle", shows: "the ankle of the same models agrees with the dissertation: the gap is the knee's"}
+      - {issue: 18, shows: "models trained to convergence on the CPU budget, and the error floor of the synthetic knee per activity (error_floor_deg)"}
+  - id: ch4.rmse_stairs_knee_deg
+    profiles: [default]
+    observed: [11.81, 14.44]
+    cause: *ch4_knee_cause
+    evidence: *ch4_knee_evidence
+  - id: ch4.rmse_champ_knee_deg
+    profiles: [default]
+    observed: [9.62, 11.75]
+    cause: *ch4_knee_cause
+    evidence: *ch4_knee_evidence
+  - id: ch4.rmse_within_7deg
+    profiles: [default]
+    observed: [11.81, 14.44]
+    cause: *ch4_knee_cause
+    evidence: *ch4_knee_evidence
+  - id: ch4.percent_rom_flat_knee
+    profiles: [default]
+    observed: [10.5, 12.9]
+    cause: *ch4_knee_cause
+    evidence: *ch4_knee_evidence
+  - id: ch4.percent_rom_stairs_knee
+    profiles: [default]
+    observed: [10.96, 13.4]
+    cause: *ch4_knee_cause
+    evidence: *ch4_knee_evidence
+  - id: ch4.percent_rom_flat_ankle
+    profiles: [default]
+    observed: [14.1, 17.3]
+    cause: &ankle_rom_cause >-
+      The error is divided by the range of motion, and the synthetic walking and stair ankle is built from
+      published gait data with a smaller range than the dissertation's recordings (a calibrated input, not a
+      result); the ankle's RMS error itself agrees with the dissertation's.
+    evidence: &ankle_rom_evidence
+      - {metric: "ch4:rom_deg.flat.ankle", shows: "the synthetic ankle's range of motion on flat ground (calibrated input ch4.rom_flat_ankle_deg)"}
+      - {metric: "ch4:rom_deg.stairs.ankle", shows: "the synthetic ankle's range of motion on stairs (calibrated input ch4.rom_stairs_ankle_deg)"}
+      - {metric: "ch4:rmse_deg.flat.ankle", shows: "the ankle RMS error, which agrees (finding ch4.rmse_flat_ankle_deg)"}
+  - id: ch4.percent_rom_stairs_ankle
+    profiles: [default]
+    observed: [9.61, 11.75]
+    cause: *ankle_rom_cause
+    evidence: *ankle_rom_evidence
+  - id: ch4.champ_highest_percent_rom_error
+    profiles: [default]
+    observed: [3, 3]
+    cause: >-
+      The flat-ground ankle's share of its range is inflated by its calibrated, smaller range of motion (see
+      ch4.percent_rom_flat_ankle), so it exceeds the CHAMP ankle's; the knee ordering holds.
+    evidence: *ankle_rom_evidence
+  - id: ch4.pcc_stairs_ankle
+    profiles: [default]
+    observed: [0.93, 0.98]
+    cause: >-
+      Synthetic stair cycles repeat more exactly than a person's (the cohort's stride-to-stride and
+      between-subject variation of the stair ankle is not calibrated to measured variation), so the
+      correlation of any reasonable prediction with the measured ankle is higher.
+    evidence:
+      - {metric: "ch5:feature_spread", shows: "the cohort's between- and within-subject spread of knee-cycle features (for comparison with measured spread)"}
+      - {issue: 20, shows: "between-subject variation calibrated to measured standard deviations (cohort version 2)"}
+  - id: ch4.champ_rmse_higher_than_flat
+    profiles: [default]
+    observed: [0.28, 1.0]
+    cause: >-
+      Too few subjects for the test: CHAMP and flat ground hold out different subjects, so the comparison is
+      between two independent groups of 3 held-out subjects each on the default profile; the knee's
+      difference has the dissertation's direction but cannot reach significance with that many.
+    evidence:
+      - {metric: "ch4:champ_vs_flat.rmse_deg.knee", shows: "the CHAMP-minus-flat knee difference, its Holm-adjusted p and the group sizes (n_a, n_b)"}
+      - {metric: "ch4:n_test_subjects", shows: "the held-out subjects per activity on this profile"}
+  - id: ch4.sensor_change_below_half_degree
+    profiles: [default]
+    observed: [0.87, 1.06]
+    cause: *ch4_knee_cause
+    evidence:
+      - {metric: "ch4:lower_limb.rmse_deg", shows: "the lower-limb models' RMS error per activity and joint: the change is the knee's (the flat ankle changes by a fraction of a degree and is equivalent by the dissertation's TOST)"}
+      - {metric: "ch4:convergence.exp2", shows: "the sensor experiment's models were still improving when training stopped"}
+      - {issue: 18, shows: "the comparison with models trained to convergence"}
+  - id: ch4.more_subjects_better
+    profiles: [default]
+    observed: [0.0087, 0.035]
+    cause: >-
+      The unit of analysis is the held-out subject: with 3 held-out stairs subjects a paired test has 2 degrees
+      of freedom and p < 0.001 would need |t| > 31.6; the error does fall with more training subjects, in every
+      subject, and significantly at the 5 % level.
+    evidence:
+      - {metric: "ch4:data_subjects_trend", shows: "the paired test of most against fewest training subjects: mean difference, t, dof, raw and Holm p, n"}
+  - id: ch4.half_data_same
+    profiles: [default]
+    observed: [3.23, 3.95]
+    cause: >-
+      The half-data models see half the training windows for the same number of epochs, and every model of
+      this experiment was still improving when training stopped, so halving the data halves the optimiser
+      steps of a model that had not converged.
+    evidence:
+      - {metric: "ch4:convergence.exp3", shows: "how many of the data-amount experiment's models were still improving when training stopped"}
+      - {issue: 18, shows: "the comparison with models trained to convergence (a fixed number of optimiser steps, or early stopping)"}
+  - id: ch4.knee_ablation_matters_most_for_champ
+    profiles: [default]
+    observed: [0, 0]
+    cause: >-
+      The synthetic ankle is predicted from the other joints almost as well without the knee in every activity:
+      the generator drives all joints of a limb from one gait phase, so the knee adds little information about the
+      ankle that the hip and the other leg do not carry.
+    evidence:
+      - {metric: "ch4:ablation_no_knee", shows: "the increase of the ankle error without the knee per activity, and its paired test"}
+      - {issue: 20, shows: "a cohort whose joints carry independent, measured variation"}
+  - id: ch4.benchtop_predicted_knee_rmse_deg
+    profiles: [default]
+    observed: [12.2, 14.9]
+    cause: >-
+      The row reads the Chapter 4 default model, trained on every activity; the dissertation's bench-top network
+      was trained on flat-ground walking only, to match the treadmill walking. The same architecture trained on
+      flat-ground walking (Chapter 7's clean twin) on the same live input is within the dissertation's
+      tolerance.
+    evidence:
+      - {metric: "ch7:clean_twin.realtime.rmse_predicted_deg", shows: "the flat-ground-walking model's knee error on the same live treadmill input"}
+      - {metric: "ch7:input.realtime.rmse_predicted_deg", shows: "the default model's knee error on that input (this row)"}
+  - id: ch4.benchtop_actuated_knee_rmse_deg
+    profiles: [default]
+    observed: [17.99, 21.99]
+    cause: &actuated_cause >-
+      The simulated leg (an opensourceleg actuator subclass with an assumed PD position loop and inertia) adds its
+      own tracking error to the prediction error; its tracking error falls with the assumed stiffness, so the
+      actuated error is a property of the assumed plant, not of the controller.
+    evidence: &actuated_evidence
+      - {metric: "ch7:gain_sweep", shows: "the actuated error and the plant's own tracking error against the assumed stiffness"}
+      - {figure: "ch7/stiffness_vs_response.png", shows: "error and lag against stiffness, the default stiffness marked"}
+  - id: ch4.benchtop_lag_s
+    profiles: [default]
+    observed: [0.13, 0.159]
+    cause: &lag_cause >-
+      The leg's lag behind the subject's knee is the prediction's own lag on live input (the live variant's
+      assumed two-frame latency plus the network) plus the assumed plant's tracking lag, which falls with the
+      assumed stiffness.
+    evidence: &lag_evidence
+      - {metric: "ch7:input.realtime.lag_predicted_s", shows: "the prediction's lag behind the subject's knee on live input"}
+      - {metric: "ch7:gain_sweep", shows: "the plant's tracking lag (tracking_lag_s) and the total lag against the assumed stiffness"}
+      - {figure: "ch7/stiffness_vs_response.png", shows: "lag against stiffness with the 0.05 s bound"}
+  # ------------------------------------------------------------------ Chapter 5
+  - id: ch5.external_accuracy_stair_ascent_percent
+    profiles: [default]
+    observed: [82.3, 100]
+    cause: >-
+      The stair-ascent cycles that fall in the flat-ground cluster are all transition cycles (a neighbouring
+      cycle is on other terrain: the first or last step of a flight), whose knee pattern is part flat, part
+      stairs; with 35 stair-ascent cycles in the sample each such cycle costs about 3 percentage points.
+    evidence:
+      - {metric: "ch5:error_analysis.external.by_position", shows: "per class, the misassigned cycles and how many of them sit at a terrain boundary"}
+      - {metric: "ch5:error_analysis.external.by_terrain", shows: "which terrain the misassigned cycles come from and where they went"}
+  - id: ch5.knn_test_accuracy_percent
+    profiles: [default]
+    observed: [89.4, 100]
+    cause: >-
+      The unseen synthetic subject's cycles are easier to classify than a person's: the cohort's between-subject
+      variation is not calibrated to measured variation of the gait patterns, so a new subject looks like the
+      training subjects. The feature spread shown is comparable to published figures for peak flexion, so which
+      variation is missing is not established.
+    evidence:
+      - {metric: "ch5:feature_spread", shows: "between- and within-subject spread of the cycle features in the cohort"}
+      - {issue: 20, shows: "between-subject variation calibrated to measured standard deviations, and the KNN rerun"}
+  # ------------------------------------------------------------------ Chapter 6
+  - id: ch6.overall_accuracy_pretrained_percent
+    profiles: [default]
+    observed: [80.5, 98.5]
+    cause: &ch6_pre_cause >-
+      On the CPU profiles the pretrained arm trains its classification head only, on frames rendered at 96 px;
+      the dissertation fine-tuned the network at 224 px.
+    evidence: &ch6_pre_evidence
+      - {metric: "ch6:weights.pretrained", shows: "the weights the arm starts from"}
+      - {issue: 19, shows: "both arms trained end to end, and the full profile at 224 px"}
+  - id: ch6.steady_state_accuracy_pretrained_percent
+    profiles: [default]
+    observed: [85.8, 100]
+    cause: *ch6_pre_cause
+    evidence: *ch6_pre_evidence
+  - id: ch6.overall_accuracy_random_init_percent
+    profiles: [default]
+    observed: [62.9, 77]
+    cause: &ch6_rand_cause >-
+      On the CPU profiles the random-initialisation arm is a frozen random network with a trained head
+      (finetune_epochs 0): it cannot learn visual features, whereas the dissertation trained it fully.
+    evidence: &ch6_rand_evidence
+      - {metric: "ch6:weights.random_init", shows: "the random initialisation and its frozen body"}
+      - {issue: 19, shows: "the random-initialisation arm trained end to end from scratch"}
+  - id: ch6.steady_state_accuracy_random_init_percent
+    profiles: [default]
+    observed: [66.4, 81.2]
+    cause: *ch6_rand_cause
+    evidence: *ch6_rand_evidence
+  - id: ch6.lead_time_pretrained_s
+    profiles: [default]
+    observed: [1.11, 1.36]
+    cause: >-
+      At 96 px the stairs are resolvable in the head-camera frames only from closer than at the dissertation's
+      224 px, so the classifier switches later before the kinematic change.
+    evidence:
+      - {metric: "ch6:lead_time_s.pretrained", shows: "measured, clipped, negative and missed leads of the pretrained arm"}
+      - {issue: 19, shows: "the full profile at 224 px"}
+  - id: ch6.transfer_improves_lead_time
+    profiles: [default]
+    observed: [0, 0]
+    cause: >-
+      The random-initialisation arm anticipates fewer transitions: a third of its transitions are detected
+      after the change (negative leads) or missed, and the mean over its measured leads keeps only the
+      transitions it did anticipate; counted over all transitions (mean_all) the pretrained arm leads longer.
+      Its frozen random body (see ch6.overall_accuracy_random_init_percent) is the likely reason.
+    evidence:
+      - {metric: "ch6:lead_time_s.random_init", shows: "n_measured, n_negative, n_missed, the mean over measured leads and mean_all"}
+      - {metric: "ch6:lead_time_s.pretrained", shows: "the same for the pretrained arm"}
+      - {issue: 19, shows: "the comparison with both arms trained end to end"}
+  # ------------------------------------------------------------------ Chapter 7
+  - id: ch7.covariate_shift_gap_deg
+    profiles: [default]
+    observed: [3.1, 3.79]
+    cause: >-
+      The live variant is the processed input plus artefacts whose magnitudes the generator assumes (noise, drift,
+      glitches, latency: no measurement of the suit's real-time engine stands behind them); scaling them shows
+      the gap growing with their size and reaching the dissertation's gap only at a few times the assumed
+      magnitudes.
+    evidence:
+      - {metric: "ch7:covariate_shift_sensitivity", shows: "the gap against the scale of the live artefacts, and the scale at which it reaches the dissertation's"}
+      - {figure: "ch7/covariate_shift_sensitivity.png", shows: "the same as a figure, the generator's assumed artefacts marked"}
+  - id: ch7.rmse_actuated_realtime_deg
+    profiles: [default]
+    observed: [17.99, 21.99]
+    cause: *actuated_cause
+    evidence: *actuated_evidence
+  - id: ch7.actuated_below_predicted_realtime
+    profiles: [default]
+    observed: [0, 0]
+    cause: >-
+      A leg smooths the predictions, which lowers the error only where the prediction error is mostly fast jitter;
+      the simulated plant's lag adds error at every stiffness of the sweep, so here the prediction error is mostly
+      slow. What made the real leg's error lower is not modelled.
+    evidence:
+      - {metric: "ch7:gain_sweep", shows: "the actuated error stays above the prediction error at every assumed stiffness"}
+      - {todo: "the spectrum of the prediction error, and a plant with the real OSL's measured dynamics", shows: "whether the real leg's filtering of fast prediction error explains the dissertation's ordering"}
+  - id: ch7.lag_s
+    profiles: [default]
+    observed: [0.13, 0.159]
+    cause: *lag_cause
+    evidence: *lag_evidence
