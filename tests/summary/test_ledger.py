@@ -196,3 +196,15 @@ def test_the_forest_plot_places_each_finding_against_its_band(rows):
     assert "ch5.r_ratio_peak_k" not in fr and "ch4.rom_flat_knee_deg" not in fr  # not findings / not numeric
     fig = forest_figure(led, {"ch7.lag_s": 0.2}, reference_label="full profile")
     assert len(fig.axes[0].get_yticklabels()) == len(fr)
+
+
+def test_a_stairs_knee_error_of_90_deg_fails_on_every_profile(tmp_path):
+    """The issue's example: with the shipped known differences, a 90 deg stairs knee RMSE never passes."""
+    diffs = load_known_differences(values=load_reference_values())
+    m = chapter_metrics()
+    m["ch4"]["rmse_deg"]["stairs"]["knee"] = {"mean": 90.0, "std": 1.0}
+    for profile, status in (("default", "out of range"), ("full", "unexplained")):
+        rows = build_rows(results_dir=write_results(tmp_path / profile, m, profile=profile))
+        got, led = _status(rows, diffs, profile=profile, ident="ch4.rmse_stairs_knee_deg")
+        assert got == status
+        assert any(msg.startswith("ch4.rmse_stairs_knee_deg") for msg in _messages(led, diffs, tmp_path / profile))
