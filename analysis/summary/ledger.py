@@ -164,7 +164,11 @@ def build_ledger(
     by_id = {d.id: d for d in differences}
     out = tuple(LedgerRow(r, status_of(r, by_id.get(r.ref.id), profile), by_id.get(r.ref.id)) for r in rows)
     if data_source is None:
-        parts = sorted({p.strip() for r in rows if r.data_source != "-" for p in r.data_source.split(" + ")})
+        # the cohort the chapters run on first, then the data of the reality checks
+        parts = sorted(
+            {p.strip() for r in rows if r.data_source != "-" for p in r.data_source.split(" + ")},
+            key=lambda x: (x != "synthetic cohort", x),
+        )
         data_source = " + ".join(parts) or "no data yet"
     return Ledger(out, profile, data_source)
 

@@ -38,7 +38,14 @@ STATUS_CLASS: dict[str, str] = {
 CSS = """
 #headline{font-size:1.15rem;margin:.6rem 0}.ledger-note{font-size:.9rem;color:#333}
 #forest img{width:100%;max-width:1180px;border:1px solid #ddd}
-.ledger td{font-size:.8rem}.ledger td.id,#summary-table td.id{font-family:monospace;font-size:.72rem;white-space:nowrap}
+.ledger td{font-size:.8rem}.ledger{table-layout:fixed;width:100%}
+.ledger td.id,#summary-table td.id{font-family:monospace;font-size:.72rem}#summary-table td.id{white-space:nowrap}
+.ledger td,.ledger code{overflow-wrap:anywhere}.ledger ul{margin:0;padding-left:1rem}
+#differences-table th:nth-child(1){width:17%}#differences-table th:nth-child(2){width:9%}
+#differences-table th:nth-child(3),#differences-table th:nth-child(4),#differences-table th:nth-child(5){width:8%}
+#differences-table th:nth-child(6){width:25%}#differences-table th:nth-child(7){width:25%}
+#not-counted-table th:nth-child(1){width:22%}#not-counted-table th:nth-child(2){width:10%}
+#not-counted-table th:nth-child(3),#not-counted-table th:nth-child(4){width:10%}
 td.st{white-space:nowrap}td.st.ok{background:#d9f2d9}td.st.known{background:#fde7c4}td.st.hypo{background:#ecdcf5}
 td.st.bad{background:#f8d7d7}td.st.stale{background:#d6e6f7}td.st.cal{background:#e8eef5}td.st.na{background:#eee}
 #summary-table td{font-size:.75rem}#summary-table td.rule{color:#444;max-width:22rem}
@@ -86,13 +93,18 @@ def _evidence_html(lr: LedgerRow, notebook_pages: dict[str, str]) -> str:
                 else f"notebook {_e(e.notebook)}"
             )
         elif e.metric is not None:
-            what = f"metric <code>{_e(e.metric)}</code>"
+            what = f"metric <code>{_id(e.metric)}</code>"
         elif e.issue is not None:
             what = f"<em>issue {e.issue}: not built yet</em>"
         else:
             what = f"<em>not built yet: {_e(e.todo)}</em>"
         items.append(f"<li>{what}: {_e(e.shows)}</li>")
     return "<ul>" + "".join(items) + "</ul>"
+
+
+def _id(ident: str) -> str:
+    """An identifier that may break only after its dots and underscores (never letter by letter)."""
+    return _e(ident).replace(".", ".<wbr>").replace("_", "_<wbr>")
 
 
 def _st(status: str) -> str:
@@ -109,7 +121,7 @@ def differences_html(ledger: Ledger, notebook_pages: dict[str, str]) -> str:
         d = lr.difference
         rng = "-" if d is None or d.observed is None else f"{d.observed[0]:g} to {d.observed[1]:g}"
         body.append(
-            f'<tr data-id="{_e(lr.row.ref.id)}"><td class="id">{_e(lr.row.ref.id)}</td>{_st(lr.status)}'
+            f'<tr data-id="{_e(lr.row.ref.id)}"><td class="id">{_id(lr.row.ref.id)}</td>{_st(lr.status)}'
             f"<td>{_e(lr.row.ref.display_value())}</td><td>{_e(lr.row.verdict.run_text)}</td>"
             f"<td>{_e(rng)}{' (' + _e('/'.join(d.profiles)) + ')' if d else ''}</td>"
             f"<td>{_e(d.cause) if d else 'no known difference for this profile'}</td>"
@@ -127,7 +139,7 @@ def not_counted_html(ledger: Ledger) -> str:
     """Calibrated inputs and values true by construction, with the basis of each."""
     rows = ledger.by_status("calibrated input", "by construction")
     body = "".join(
-        f'<tr data-id="{_e(lr.row.ref.id)}"><td class="id">{_e(lr.row.ref.id)}</td>{_st(lr.status)}'
+        f'<tr data-id="{_e(lr.row.ref.id)}"><td class="id">{_id(lr.row.ref.id)}</td>{_st(lr.status)}'
         f"<td>{_e(lr.row.ref.display_value())}</td><td>{_e(lr.row.verdict.run_text)}</td>"
         f"<td>{_e(lr.row.ref.basis)}</td></tr>"
         for lr in rows

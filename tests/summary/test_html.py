@@ -17,15 +17,19 @@ from analysis.summary import __main__ as cli
 from analysis.summary.html import _tiny_png, build_report, new_demo_notebook, notebook_stages, render_notebook
 from analysis.summary.ledger import build_ledger
 from analysis.summary.table import build_rows
-from tests.summary.fake_results import write_results
+from tests.summary.fake_results import chapter_metrics, write_results
 
 CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
 KNOWN = KnownDifference(
     id="ch4.pcc_champ_ankle",
     profiles=["smoke"],
     observed=(0.85, 0.95),
-    cause="a documented cause of the difference",
-    evidence=[{"figure": "ch6/timeline.png", "shows": "the figure that shows the cause"}],
+    cause="a documented cause of the difference, " + "as long as the longest of the shipped causes " * 6,
+    evidence=[
+        {"figure": "ch6/timeline.png", "shows": "the figure that shows the cause"},
+        {"metric": "ch3:diagnostics.transition_detection_by_piece", "shows": "a long metric path " * 5},
+        {"metric": "ch4:sensor_tost_by_joint.flat.ankle_and_something_longer", "shows": "another one"},
+    ],
 )
 REMOTE = re.compile(r"<(?:script|img|link|iframe)\b[^>]*\s(?:src|href)=\"(?:https?:)?//", re.I)
 
@@ -34,7 +38,10 @@ REMOTE = re.compile(r"<(?:script|img|link|iframe)\b[^>]*\s(?:src|href)=\"(?:http
 def report(tmp_path_factory):
     """A small report: fake metrics of every chapter, two executed notebooks, three figures."""
     root = tmp_path_factory.mktemp("report")
-    results = write_results(root / "results")
+    metrics = chapter_metrics()
+    # a disagreeing finding with the longest identifier, shown in the table of findings not reproduced
+    metrics["ch3"]["missed_transitions"]["cnn"]["MAP4"]["comfortable"] = 5
+    results = write_results(root / "results", metrics)
     reports = root / "reports"
     reports.mkdir()
     nbformat.write(new_demo_notebook(), reports / "05_unsupervised_modes.ipynb")
@@ -221,13 +228,25 @@ f.onload = () => {{
   const done = () => {{
     const imgs = Array.from(d.images);
     if (imgs.some(i => !i.complete)) {{ setTimeout(done, 50); return; }}
-    const lines = el => {{ const r = d.createRange(); r.selectNodeContents(el); return r.getClientRects().length; }};
+    // the line boxes of an element's text: rects grouped by their top edge (one per text node and line)
+    const lineBoxes = el => {{
+      const r = d.createRange(); r.selectNodeContents(el);
+      const by = {{}};
+      for (const q of r.getClientRects()) {{
+        if (q.width === 0) continue;
+        const k = Math.round(q.top);
+        by[k] = by[k] ? [Math.min(by[k][0], q.left), Math.max(by[k][1], q.right)] : [q.left, q.right];
+      }}
+      return Object.values(by).map(([a, b]) => b - a);
+    }};
+    const lines = el => lineBoxes(el).length;
     const ids = Array.from(d.querySelectorAll('td.id'));
     const cells = Array.from(d.querySelectorAll('#summary-table td, #differences-table td'));
     const forest = d.querySelector('#forest img');
     const out = {{
       page_width: d.documentElement.scrollWidth,
-      wrapped_ids: ids.filter(e => lines(e) > 1).map(e => e.textContent),
+      wrapped_ids: ids.filter(e => e.closest('#summary-table') && lines(e) > 1).map(e => e.textContent),
+      broken_ids: ids.filter(e => lines(e) > 2 || lineBoxes(e).some(w => w < 40)).map(e => e.textContent),
       narrow_cells: cells.filter(e => e.getBoundingClientRect().width < 40).length,
       n_ids: ids.length,
       forest_width: forest ? forest.getBoundingClientRect().width : 0,
@@ -274,6 +293,7 @@ def test_the_report_reads_at_a_normal_window_width(report, tmp_path):
     got = _layout_at(index, tmp_path, 1280)
     assert got["page_width"] <= 1280, got
     assert got["n_ids"] > 50 and got["wrapped_ids"] == [], got["wrapped_ids"][:5]
+    assert got["broken_ids"] == [], got["broken_ids"][:5]  # in the narrower tables: at most 2 lines, none a fragment
     assert got["narrow_cells"] == 0
     assert got["forest_width"] >= 900 and got["headline_top"] < got["forest_top"] < 1400
     img = mpimg.imread(got["screenshot"])
@@ -289,4 +309,4 @@ def test_the_layout_check_sees_a_page_too_wide_and_broken_identifiers(report, tm
     broken = "<style>td.id{white-space:normal!important;word-break:break-all;max-width:3rem}</style>"
     page.write_text(page.read_text().replace("<body>", f'<body>{broken}<div style="width:2000px">wide</div>', 1))
     got = _layout_at(page, tmp_path / "t", 1280)
-    assert got["page_width"] > 1280 and len(got["wrapped_ids"]) > 50
+    assert got["page_width"] > 1280 and len(got["wrapped_ids"]) > 50 and got["broken_ids"]
