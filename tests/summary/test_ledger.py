@@ -194,8 +194,13 @@ def test_the_forest_plot_places_each_finding_against_its_band(rows):
         assert inside == (r["status"] == "reproduced"), r
     assert fr["ch7.lag_s"]["reference_x"] == deviation(by_id(load_reference_values())["ch7.lag_s"], 0.2)[0] > 0
     assert "ch5.r_ratio_peak_k" not in fr and "ch4.rom_flat_knee_deg" not in fr  # not findings / not numeric
+    import matplotlib.pyplot as plt
+
     fig = forest_figure(led, {"ch7.lag_s": 0.2}, reference_label="full profile")
-    assert len(fig.axes[0].get_yticklabels()) == len(fr)
+    try:
+        assert len(fig.axes[0].get_yticklabels()) == len(fr)
+    finally:
+        plt.close(fig)
 
 
 def test_a_stairs_knee_error_of_90_deg_fails_on_every_profile(tmp_path):
