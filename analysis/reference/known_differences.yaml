@@ -156,8 +156,8 @@ differences:
     observed: [0.0087, 0.035]
     cause: >-
       The unit of analysis is the held-out subject: with 3 held-out stairs subjects a paired test has 2 degrees
-      of freedom and p < 0.001 would need |t| > 31.6; the error does fall with more training subjects, in every
-      subject, and significantly at the 5 % level.
+      of freedom and p < 0.001 would need |t| > 31.6; the mean error falls with more training subjects, and
+      significantly at the 5 % level after Holm adjustment.
     evidence:
       - {metric: "ch4:data_subjects_trend", shows: "the paired test of most against fewest training subjects: mean difference, t, dof, raw and Holm p, n"}
   - id: ch4.half_data_same
