@@ -12,22 +12,10 @@ from analysis.modes import report as R
 
 @pytest.fixture(scope="module")
 def metrics(five_subject_cohort):
-    from analysis import params
     from analysis.modes import chapter
+    from tests.modes.test_modes_chapter import _tiny_params
 
-    P = params.validate_section(
-        "modes",
-        {
-            "source": "tiny_terrain",
-            "k_max": 5,
-            "n_external": 60,
-            "dtw": False,
-            "mocap_source": None,
-            "label_map": {"flat_corridor": "flat", "stair_ascent": "stair_ascent", "stair_descent": "stair_descent"},
-        },
-        profile="smoke",
-    )
-    return chapter.run(P, interim_root=five_subject_cohort[0]).metrics()
+    return chapter.run(_tiny_params(), interim_root=five_subject_cohort[0]).metrics()
 
 
 def test_summary_states_the_metrics_values(metrics):

@@ -34,17 +34,6 @@ from analysis.realtime.safety import FAULT_BAD_INPUT, FAULT_STALE_INPUT, SafetyL
 from analysis.realtime.sources import ReplaySender, ReplaySource, SimClock, UdpSource
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """The controller runs on one core; torch's default thread pool thrashes on a shared 2-core machine."""
-    import torch
-
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
-
 def _walk(n: int, seed: int = 0) -> np.ndarray:
     """Gait-like frames: every channel a phase-shifted sinusoid plus noise (n x 22 x 3)."""
     rng = np.random.default_rng(seed)

@@ -17,25 +17,8 @@ from analysis.realtime.controller import ControllerConfig
 from analysis.realtime.evaluation import predictions_by_sample, score_replay, simulate_replay
 from analysis.realtime.experiments import LiveInput
 from analysis.realtime.predictor import tiny_artifact
+from tests.realtime.test_realtime import _walk
 from tests.realtime.test_report import _result
-
-
-@pytest.fixture(autouse=True)
-def _one_thread():
-    import torch
-
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
-
-def _walk(n: int, seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    t = np.arange(n) / 60.0
-    phase = rng.uniform(0, 2 * np.pi, (22, 3))
-    amp = rng.uniform(5, 40, (22, 3))
-    return amp * np.sin(2 * np.pi * t[:, None, None] + phase) + rng.normal(0, 0.5, (n, 22, 3))
 
 
 def _pair(n: int = 400, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:

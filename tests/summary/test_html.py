@@ -145,6 +145,20 @@ def test_build_command_writes_the_report_and_metrics(tmp_path, monkeypatch):
     assert (tmp_path / "reports" / "index.html").is_file()
 
 
+def _chromium(tmp_path: Path) -> list[str]:
+    """Headless chromium with the network off and its own profile folder under ``tmp_path``."""
+    return [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--allow-file-access-from-files",
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+        "--virtual-time-budget=15000",
+        f"--user-data-dir={tmp_path / 'profile'}",
+    ]
+
+
 def _browser_check(page: Path, tmp_path: Path) -> dict:
     """Load ``page`` in headless chromium (network off) and report its images and summary rows."""
     tmp_path.mkdir(parents=True, exist_ok=True)
@@ -170,21 +184,7 @@ f.onload = () => {{
 }};
 </script></body></html>""")
     proc = subprocess.run(
-        [
-            CHROMIUM,
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--allow-file-access-from-files",
-            "--host-resolver-rules=MAP * ~NOTFOUND",
-            "--virtual-time-budget=15000",
-            f"--user-data-dir={tmp_path / 'profile'}",
-            "--dump-dom",
-            harness.as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=60,
+        [*_chromium(tmp_path), "--dump-dom", harness.as_uri()], capture_output=True, text=True, timeout=60
     )
     m = re.search(r'<pre id="result">(.*?)</pre>', proc.stdout, flags=re.S)
     assert m, f"the page did not finish loading:\n{proc.stderr[-2000:]}"
@@ -259,17 +259,7 @@ f.onload = () => {{
   done();
 }};
 </script></body></html>""")
-    base = [
-        CHROMIUM,
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--allow-file-access-from-files",
-        "--host-resolver-rules=MAP * ~NOTFOUND",
-        "--virtual-time-budget=15000",
-        "--hide-scrollbars",
-        f"--user-data-dir={tmp_path / 'profile'}",
-    ]
+    base = [*_chromium(tmp_path), "--hide-scrollbars"]
     proc = subprocess.run([*base, "--dump-dom", harness.as_uri()], capture_output=True, text=True, timeout=60)
     m = re.search(r'<pre id="result">(.*?)</pre>', proc.stdout, flags=re.S)
     assert m, f"the page did not finish loading:\n{proc.stderr[-2000:]}"
