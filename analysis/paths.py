@@ -47,6 +47,9 @@ NOTEBOOKS_DIR: Path = PROJECT_ROOT / "notebooks"
 MODELS_DIR: Path = PROCESSED_DIR / "models"
 #: The default coordination model (Chapter 4 writes it, Chapter 7 reads it).
 COORDINATION_MODEL_FILE: Path = MODELS_DIR / "coordination_default.pt"
+#: The synthetic coordination cohort's error floor (written by ``python -m analysis.synth generate``,
+#: :mod:`analysis.synth.floor`; Chapter 4 compares its errors with it).
+SYNTH_ERROR_FLOOR_FILE: Path = RAW_DIR / "synthetic" / "coordination" / "error_floor.json"
 #: Chapter 5's gait-cycle mode labels (Chapter 6 reads them).
 GAIT_CYCLE_LABELS_FILE: Path = PROCESSED_DIR / "gait_cycle_labels.parquet"
 

@@ -1,7 +1,8 @@
 """Command line of the synthetic cohort.
 
 ``python -m analysis.synth generate [--profile smoke]``
-    writes the cohorts of ``params.yaml`` (``synth``) to ``data/raw/synthetic``.
+    writes the cohorts of ``params.yaml`` (``synth``) to ``data/raw/synthetic``, and the coordination
+    cohort's error floor to ``data/raw/synthetic/coordination/error_floor.json`` (:mod:`analysis.synth.floor`).
 ``python -m analysis.synth trial ACTIVITY --duration-s 60 --seed 1 --out trial.mvnx [--variant realtime]``
     writes one trial (MVNX; ``.csv`` folder output: lab layout) for exploring.
 """
@@ -69,6 +70,8 @@ def main(argv: list[str] | None = None) -> int:
         f"({minutes * 60 / dt:.0f}x real time with {p.n_jobs} process(es)) and {len(course)} course trials "
         f"-> {paths.relative_to_root(root)}"
     )
+    if paths.SYNTH_ERROR_FLOOR_FILE.is_file():
+        print(f"error floor of the coordination cohort -> {paths.relative_to_root(paths.SYNTH_ERROR_FLOOR_FILE)}")
     return 0
 
 

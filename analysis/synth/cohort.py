@@ -25,7 +25,8 @@ Beside every kinematics trial: ``<stem>.route.json`` (route and scene, for the h
 renderer) and ``<stem>.truth.parquet`` (per-frame ground truth: activity,
 terrain, gait events, phase, route position). The analyses must not read the
 truth files except where a chapter uses manual labels. ``subjects.csv`` in each
-cohort folder lists the subject profiles.
+cohort folder lists the subject profiles. ``coordination/error_floor.json`` is the cohort's error floor
+(:mod:`analysis.synth.floor`: the lowest RMSE any predictor of the right knee and ankle can reach).
 
 Every file is a deterministic function of the parameters (no wall-clock dates),
 so the same parameters give byte-identical files.
@@ -49,6 +50,7 @@ from ..atomic import atomic_open
 from ..io.lab import write_lab_trial
 from ..io.labels import FOLDER_LABELS_NAME, LABELS_SUFFIX, labels_path_for, read_labels, write_labels
 from ..io.mvnx import write_mvnx
+from .floor import FLOOR_FILE_NAME, build_error_floor, trial_floor, write_error_floor
 from .generator import GeneratedTrial, SubjectProfile, generate, sample_subject
 
 CHAMP_TESTS: tuple[str, ...] = ("champ_edgren", "champ_illinois", "champ_ttest")
@@ -240,11 +242,50 @@ def _subject(job: TrialJob) -> SubjectProfile:
     return sample_subject(job.subject_id, job.subject_seed)
 
 
-def run_job(job: TrialJob, root: str) -> dict:
-    """Generate one trial and write it; returns a manifest row."""
-    root = Path(root)
+def _generate(job: TrialJob) -> tuple[GeneratedTrial, SubjectProfile]:
     subject = _subject(job)
     gen = generate(job.activity, job.duration_s, job.seed, subject, trial_id=job.trial_id, building=job.building)
+    return gen, subject
+
+
+def _floor(job: TrialJob, gen: GeneratedTrial, subject: SubjectProfile) -> tuple[dict | None, dict | None]:
+    """(floor row, excluded-trial note) of a coordination trial (:func:`analysis.synth.floor.trial_floor`)."""
+    if job.cohort != "coordination":
+        return None, None
+    row = trial_floor(gen, subject, seed=job.seed)
+    if row is not None:
+        return row, None
+    reason = f"activity {job.activity!r} is in no Chapter 4 activity group"
+    return None, {"subject": job.subject_id, "activity": job.activity, "trial": job.trial_id, "reason": reason}
+
+
+def floor_of_job(job: TrialJob) -> tuple[dict | None, dict | None]:
+    """Generate one trial (nothing written) and return its floor row and excluded-trial note (either may be None)."""
+    gen, subject = _generate(job)
+    return _floor(job, gen, subject)
+
+
+def compute_error_floor(coordination, seed: int) -> dict:
+    """The error floor (:func:`analysis.synth.floor.build_error_floor`) of the coordination cohort that
+    ``params.synth`` (``coordination``, ``seed``) describes, without writing the cohort: the same jobs,
+    subjects and trials as :func:`write_cohorts`, which writes it beside the cohort."""
+    rows, excluded = [], []
+    for job in coordination_jobs(coordination, seed):
+        row, skip = floor_of_job(job)
+        rows.append(row)
+        excluded.extend([skip] if skip else [])
+    return build_error_floor(rows, excluded)
+
+
+def run_job(job: TrialJob, root: str) -> dict:
+    """Generate one trial and write it; returns a manifest row."""
+    return _run_job(job, root, floor=False)[0]
+
+
+def _run_job(job: TrialJob, root: str, floor: bool = True) -> tuple[dict, dict | None, dict | None]:
+    """:func:`run_job`, and with ``floor`` the trial's error-floor row and excluded-trial note."""
+    root = Path(root)
+    gen, subject = _generate(job)
     files = []
     for trial in (gen.hd, gen.realtime):
         trial.metadata["subject_attributes"] = {
@@ -274,7 +315,8 @@ def run_job(job: TrialJob, root: str) -> dict:
         offset = write_video(gen, folder, job.video, job.seed)
         files.append(folder.relative_to(root).as_posix())
     terrain_counts = gen.truth["terrain"].value_counts()
-    return {
+    floor_row, excluded = _floor(job, gen, subject) if floor else (None, None)
+    row = {
         "cohort": job.cohort,
         "subject": job.subject_id,
         "activity": job.activity,
@@ -287,23 +329,28 @@ def run_job(job: TrialJob, root: str) -> dict:
         "terrain_s": json.dumps({k: round(v / 60.0, 2) for k, v in terrain_counts.items()}, sort_keys=True),
         **{f"subject_{k}": v for k, v in subject.metadata().items() if k != "style"},
     }
+    return row, floor_row, excluded
 
 
 def write_cohorts(jobs: list[TrialJob], root: Path, *, n_jobs: int = 1) -> pd.DataFrame:
-    """Generate and write every job (in parallel processes when ``n_jobs > 1``); write the manifests."""
+    """Generate and write every job (in parallel processes when ``n_jobs > 1``); write the manifests and, with
+    coordination jobs, the error floor (``coordination/error_floor.json``, :mod:`analysis.synth.floor`)."""
     root = Path(root)
-    rows: list[dict] = []
-    iterator: Iterator[dict]
+    results: list[tuple[dict, dict | None, dict | None]]
+    iterator: Iterator[tuple[dict, dict | None, dict | None]]
     if n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:
-            iterator = ex.map(run_job, jobs, [str(root)] * len(jobs))
-            rows = list(tqdm(iterator, total=len(jobs), desc="generate", unit="trial", disable=None))
+            iterator = ex.map(_run_job, jobs, [str(root)] * len(jobs))
+            results = list(tqdm(iterator, total=len(jobs), desc="generate", unit="trial", disable=None))
     else:
-        rows = [run_job(j, str(root)) for j in tqdm(jobs, desc="generate", unit="trial", disable=None)]
-    manifest = pd.DataFrame(rows)
+        results = [_run_job(j, str(root)) for j in tqdm(jobs, desc="generate", unit="trial", disable=None)]
+    manifest = pd.DataFrame([r[0] for r in results])
     for cohort, sub in manifest.groupby("cohort"):
         with atomic_open(root / cohort / "trials.csv", "w", newline="") as f:
             sub.to_csv(f, index=False, lineterminator="\n")
+    if any(j.cohort == "coordination" for j in jobs):
+        floor = build_error_floor((r[1] for r in results), [r[2] for r in results if r[2] is not None])
+        write_error_floor(floor, root / "coordination" / FLOOR_FILE_NAME)
     return manifest
 
 

@@ -40,6 +40,7 @@ documented below (:data:`VARIABILITY`).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -347,8 +348,31 @@ def _route_geometry(route: Route) -> tuple[np.ndarray, np.ndarray]:
     return poly, cum
 
 
-def simulate(route: Route, subject: SubjectProfile, *, seed: int, activity: str, trial_id: str = "1") -> GeneratedTrial:
-    """Generate both variants of one trial of ``subject`` along ``route``."""
+def simulate(
+    route: Route,
+    subject: SubjectProfile,
+    *,
+    seed: int,
+    activity: str,
+    trial_id: str = "1",
+    without_independent: Sequence[str] = (),
+) -> GeneratedTrial:
+    """Generate both variants of one trial of ``subject`` along ``route``.
+
+    ``without_independent`` names joints (e.g. ``("jRightKnee", "jRightAnkle")``) for which every term that no
+    other joint shares is switched off: the independent part of the gain (the shared part stays), the offset
+    wander, the HD noise and, for ``jRightKnee``, the right-knee time warp and gain. The random draws are the
+    same and in the same order (the terms are drawn and then masked), so everything else of the trial (the
+    other joints, the gait phase, the ground truth, the live variant apart from those joints) is bit-identical
+    to the call without it: the difference of the named joints is exactly what no other joint carries
+    (:mod:`analysis.synth.floor`). The default ``()`` is the ordinary trial.
+    """
+    unknown = sorted(set(without_independent) - set(JOINTS))
+    if unknown:
+        raise ValueError(f"without_independent: unknown joints {unknown}; expected names from {JOINTS}")
+    # 1 where a joint keeps its independent terms, 0 where they are switched off (all planes)
+    keep = np.array([0.0 if j in without_independent else 1.0 for j in JOINTS])[None, :, None]
+    masked = bool(without_independent)
     rng = np.random.default_rng([seed, 303])
     dt = 1.0 / SAMPLING_RATE_HZ
     blocks = plan_blocks(route, subject)
@@ -421,11 +445,15 @@ def simulate(route: Route, subject: SubjectProfile, *, seed: int, activity: str,
     stand = patterns.joint_angles("stand", np.zeros(1), 0.1, subject.style)[0]
     shared = _ou(rng, n, dt, VARIABILITY["gain_tau_s"], 1.0)
     indep = _ou(rng, n, dt, VARIABILITY["gain_tau_s"], 1.0, (len(JOINTS), len(PLANES)))
+    if masked:
+        indep = indep * keep
     f = VARIABILITY["gain_shared_fraction"]
     gain = 1.0 + VARIABILITY["gain_sd"] * var * (math.sqrt(f) * shared[:, None, None] + math.sqrt(1 - f) * indep)
     offset = _ou(
         rng, n, dt, VARIABILITY["offset_tau_s"], VARIABILITY["offset_sd_deg"] * var, (len(JOINTS), len(PLANES))
     )
+    if masked:
+        offset = offset * keep
     angles = stand + gain * (angles - stand) + offset
 
     # right-knee idiosyncrasy: a timing jitter (time warp) and a gain change no other joint shares
@@ -433,11 +461,15 @@ def simulate(route: Route, subject: SubjectProfile, *, seed: int, activity: str,
     period = 1.0 / np.maximum(stride_hz, 0.3)
     shift = _ou(rng, n, dt, VARIABILITY["right_knee_timing_tau_s"], VARIABILITY["right_knee_timing_sd_cycles"] * var)
     rk_gain = 1.0 + _ou(rng, n, dt, VARIABILITY["gain_tau_s"], VARIABILITY["right_knee_gain_sd"] * var)
-    for p in range(len(PLANES)):
-        warped = np.interp(t + shift * period, t, angles[:, rk, p])
-        angles[:, rk, p] = stand[rk, p] + rk_gain * (warped - stand[rk, p])
+    if "jRightKnee" not in without_independent:  # drawn above either way, so the stream stays the same
+        for p in range(len(PLANES)):
+            warped = np.interp(t + shift * period, t, angles[:, rk, p])
+            angles[:, rk, p] = stand[rk, p] + rk_gain * (warped - stand[rk, p])
 
-    hd = angles + rng.normal(0.0, VARIABILITY["hd_noise_deg"], angles.shape)
+    noise = rng.normal(0.0, VARIABILITY["hd_noise_deg"], angles.shape)
+    if masked:
+        noise = noise * keep
+    hd = angles + noise
     rt = _realtime(hd, rng, dt)
 
     # ground truth
@@ -484,6 +516,7 @@ def simulate(route: Route, subject: SubjectProfile, *, seed: int, activity: str,
         "route_seed": route.seed,
         "generator_seed": int(seed),
         "variability": VARIABILITY,
+        **({"without_independent": sorted(without_independent)} if masked else {}),
     }
 
     def trial(values: np.ndarray, variant: str) -> Trial:
