@@ -22,6 +22,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,10 +31,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 from torch import nn
-from tqdm.auto import tqdm
 
 from ..io.interim import InterimDataset
 from .baselines import fit_linear, fit_mlp
+from .cluster import map_tasks
 from .convergence import model_convergence
 from .model import INPUT_SETS, TARGET_CHANNELS, Channel, ModelArtifact
 from .splits import ACTIVITY_GROUPS, Part, Split, activity_group, check_no_leakage, subject_split
@@ -196,8 +197,14 @@ def run_repeats(
     on_model: Callable[[int, ModelArtifact, Split], None] | None = None,
     model: str = "lstm",
     mlp_hidden: Sequence[int] = (64, 64),
+    n_jobs: int = 1,
 ) -> tuple[pd.DataFrame, dict[int, dict[int, pd.DataFrame]]]:
     """Train and evaluate one model per repeat; see the module docstring.
+
+    Each repeat is one call of :func:`run_repeat`, run through :func:`~analysis.coordination.cluster.map_tasks`:
+    in this process (``n_jobs`` 1, the default), as Ray tasks on a local Ray instance with ``n_jobs`` CPUs, or
+    as Ray tasks on the cluster that ``RAY_ADDRESS`` names. Every backend gives the same table (same seeds, one
+    torch thread per task).
 
     Parameters
     ----------
@@ -223,87 +230,152 @@ def run_repeats(
     keep_predictions
         Return the test predictions of every repeat (``{repeat: {part number: DataFrame}}``).
     progress
-        tqdm bar over repeats.
+        tqdm bar over completed repeats.
     on_model
-        Called with (repeat, artefact, split) after each training.
+        Called with (repeat, artefact, split) for each repeat, in repeat order, in this process, after the
+        trainings.
     model
         ``lstm`` (the coordination model), or the baselines ``linear`` and ``mlp`` (same windows).
     mlp_hidden
         Hidden layer widths of the ``mlp`` baseline.
+    n_jobs
+        Repeats at a time on a local Ray instance when ``RAY_ADDRESS`` is unset (1: one after the other in this
+        process).
 
     Returns
     -------
     (pandas.DataFrame, dict)
         Columns :data:`RESULT_COLUMNS`, and the kept predictions.
     """
+    if model not in REPEAT_MODELS:
+        raise ValueError(f"model must be 'lstm', 'mlp' or 'linear', got {model!r}")
     channels = INPUT_SETS[input_channels] if isinstance(input_channels, str) else tuple(input_channels)
+    one = functools.partial(
+        run_repeat,
+        training=dict(training),
+        input_channels=channels,
+        target_channels=target_channels,
+        validation=validation,
+        val_fraction=val_fraction,
+        groups=groups,
+        percent=percent,
+        n_subjects=n_subjects,
+        seed=seed,
+        eval_input_scaling=eval_input_scaling,
+        keep_predictions=keep_predictions,
+        model=model,
+        mlp_hidden=mlp_hidden,
+        return_artifact=on_model is not None,
+    )
+    outs = map_tasks(one, range(repeats), shared=cohort, n_jobs=n_jobs, progress=progress, desc="repeats")
     tables, kept = [], {}
-    for r in tqdm(range(repeats), disable=not progress, desc="repeats", leave=False):
-        split = subject_split(
-            cohort.index, repeat=r, validation=validation, val_fraction=val_fraction, groups=groups, seed=seed
-        )
-        split = restrict_training(split, cohort, percent=percent, n_subjects=n_subjects, seed=seed + r)
-        check_no_leakage(cohort.index, split)
-        info = {
-            "test_subjects": list(split.test_subjects),
-            "val_subjects": list(split.val_subjects),
-            "repeat": r,
-            "validation": validation,
-            "percent": percent,
-            "n_subjects": n_subjects,
-        }
-        train, val = cohort.parts(split.train), cohort.parts(split.val)
-        net = None
-        if model == "lstm":
-            art = fit_coordination_model(
-                train,
-                val,
-                input_channels=channels,
-                target_channels=target_channels,
-                seed=seed + r,
-                data_source=cohort.data_source,
-                eval_input_scaling=eval_input_scaling,
-                meta=info,
-                **dict(training),
-            )
-        elif model == "mlp":
-            art, net = fit_mlp(
-                train,
-                val,
-                input_channels=channels,
-                target_channels=target_channels,
-                hidden=mlp_hidden,
-                seed=seed + r,
-                data_source=cohort.data_source,
-                eval_input_scaling=eval_input_scaling,
-                **dict(training),
-            )
-        elif model == "linear":
-            art, net = fit_linear(
-                train,
-                input_channels=channels,
-                target_channels=target_channels,
-                window=training.get("window", 10),
-                train_stride=training.get("train_stride", 1),
-                data_source=cohort.data_source,
-            )
-            art.meta["best_val_rmse_deg"] = float("nan")
-        else:
-            raise ValueError(f"model must be 'lstm', 'mlp' or 'linear', got {model!r}")
-        table, preds = evaluate(
-            art, cohort, split.test, eval_input_scaling=eval_input_scaling, keep_predictions=keep_predictions, net=net
-        )
-        table.insert(0, "repeat", r)
-        table.insert(2, "subject", table["activity"].map(held_out_subjects(cohort, split)))
-        table["best_val_rmse_deg"] = art.meta["best_val_rmse_deg"]
-        for k, v in model_convergence(art.meta).items():
-            table[k] = v
-        tables.append(table)
+    for r, out in enumerate(outs):
+        tables.append(out.table)
         if keep_predictions:
-            kept[r] = {"split": split, "predictions": preds}
+            kept[r] = {"split": out.split, "predictions": out.predictions}
         if on_model is not None:
-            on_model(r, art, split)
+            on_model(r, out.artifact, out.split)
     return pd.concat(tables, ignore_index=True)[list(RESULT_COLUMNS)], kept
+
+
+#: The models :func:`run_repeats` trains.
+REPEAT_MODELS: tuple[str, ...] = ("lstm", "mlp", "linear")
+
+
+@dataclass
+class RepeatOutput:
+    """What one repeat returns: its rows of the results table, its split, kept predictions and artefact."""
+
+    table: pd.DataFrame
+    split: Split
+    predictions: dict[int, pd.DataFrame]
+    artifact: ModelArtifact | None
+
+
+def run_repeat(
+    r: int,
+    cohort: Cohort,
+    *,
+    training: Mapping[str, Any],
+    input_channels: Sequence[Channel],
+    target_channels: Sequence[Channel] = TARGET_CHANNELS,
+    validation: str = "trial",
+    val_fraction: float = 0.3,
+    groups: Sequence[str] = ACTIVITY_GROUPS,
+    percent: float = 100.0,
+    n_subjects: int | None = None,
+    seed: int = 0,
+    eval_input_scaling: EvalScaling = "per_trial",
+    keep_predictions: bool = False,
+    model: str = "lstm",
+    mlp_hidden: Sequence[int] = (64, 64),
+    return_artifact: bool = False,
+) -> RepeatOutput:
+    """Repeat ``r`` of :func:`run_repeats` (its split, training with seed ``seed + r``, evaluation), on its own.
+
+    The arguments are those of :func:`run_repeats` (``input_channels`` as channels); ``return_artifact`` keeps
+    the trained artefact in the output.
+    """
+    split = subject_split(
+        cohort.index, repeat=r, validation=validation, val_fraction=val_fraction, groups=groups, seed=seed
+    )
+    split = restrict_training(split, cohort, percent=percent, n_subjects=n_subjects, seed=seed + r)
+    check_no_leakage(cohort.index, split)
+    info = {
+        "test_subjects": list(split.test_subjects),
+        "val_subjects": list(split.val_subjects),
+        "repeat": r,
+        "validation": validation,
+        "percent": percent,
+        "n_subjects": n_subjects,
+    }
+    train, val = cohort.parts(split.train), cohort.parts(split.val)
+    net = None
+    if model == "lstm":
+        art = fit_coordination_model(
+            train,
+            val,
+            input_channels=input_channels,
+            target_channels=target_channels,
+            seed=seed + r,
+            data_source=cohort.data_source,
+            eval_input_scaling=eval_input_scaling,
+            meta=info,
+            **dict(training),
+        )
+    elif model == "mlp":
+        art, net = fit_mlp(
+            train,
+            val,
+            input_channels=input_channels,
+            target_channels=target_channels,
+            hidden=mlp_hidden,
+            seed=seed + r,
+            data_source=cohort.data_source,
+            eval_input_scaling=eval_input_scaling,
+            **dict(training),
+        )
+    elif model == "linear":
+        art, net = fit_linear(
+            train,
+            input_channels=input_channels,
+            target_channels=target_channels,
+            window=training.get("window", 10),
+            train_stride=training.get("train_stride", 1),
+            data_source=cohort.data_source,
+        )
+        art.meta["best_val_rmse_deg"] = float("nan")
+    else:
+        raise ValueError(f"model must be 'lstm', 'mlp' or 'linear', got {model!r}")
+    table, preds = evaluate(
+        art, cohort, split.test, eval_input_scaling=eval_input_scaling, keep_predictions=keep_predictions, net=net
+    )
+    table.insert(0, "repeat", r)
+    table.insert(2, "subject", table["activity"].map(held_out_subjects(cohort, split)))
+    table["best_val_rmse_deg"] = art.meta["best_val_rmse_deg"]
+    for k, v in model_convergence(art.meta).items():
+        table[k] = v
+    return RepeatOutput(table, split, preds, art if return_artifact else None)
 
 
 def held_out_subjects(cohort: Cohort, split: Split) -> dict[str, str]:

@@ -7,8 +7,11 @@ times per grid point, with a seeded search algorithm. Each setting is trained on
 validation RMSE (the test RMSE is recorded, never used to select).
 
 Ray runs locally (``ray.init(num_cpus=...)``) unless ``RAY_ADDRESS`` is set, in which
-case the same code attaches to that cluster. Results are written to a temporary folder
-and returned as a table.
+case the same code attaches to that cluster (its workers import this package as
+:func:`~analysis.coordination.cluster.runtime_env` says). Every trial reports the cluster it
+ran on (column ``cluster``: the GCS address of that cluster, or ``local`` when ``RAY_ADDRESS``
+is unset and the trials ran on a local Ray instance). Results are written to a temporary folder and returned
+as a table.
 
 Examples
 --------
@@ -19,7 +22,6 @@ Examples
 
 from __future__ import annotations
 
-import os
 import tempfile
 import time
 from collections.abc import Mapping, Sequence
@@ -27,10 +29,15 @@ from typing import Any
 
 import pandas as pd
 
+from .cluster import cluster_address, connected_cluster, ray_init_kwargs
 from .experiments import Cohort, run_repeats
 
 #: Parameters drawn log-uniformly from ``[low, high]``.
 LOG_UNIFORM: tuple[str, ...] = ("learning_rate", "noise_std")
+#: The result columns of :func:`run_search` after the searched parameters (``cluster``: where the trial ran).
+RESULT_COLUMNS: tuple[str, ...] = ("val_rmse_deg", "test_rmse_deg", "seconds", "cluster")
+#: ``cluster`` of a trial run on a local Ray instance that :func:`run_search` started itself.
+LOCAL_CLUSTER = "local"
 
 
 def tune_space(space: Mapping[str, Sequence[float | int]], grid_parameter: str | None) -> dict[str, Any]:
@@ -68,6 +75,7 @@ def _trainable(
             "val_rmse_deg": float(res.groupby("repeat")["best_val_rmse_deg"].first().mean()),
             "test_rmse_deg": float(res["rmse_deg"].mean()),
             "seconds": time.perf_counter() - t0,
+            "cluster": connected_cluster(),
         }
     )
 
@@ -81,7 +89,7 @@ def run_search(
     val_fraction: float = 0.3,
     storage_path: str | None = None,
 ) -> pd.DataFrame:
-    """Run the search; one row per setting with its parameters, ``val_rmse_deg``, ``test_rmse_deg``, ``seconds``.
+    """Run the search; one row per setting: its parameters, then :data:`RESULT_COLUMNS`.
 
     Parameters
     ----------
@@ -103,12 +111,10 @@ def run_search(
     from ray import tune
     from ray.tune.search import BasicVariantGenerator
 
+    local = cluster_address() is None
     started = False
     if not ray.is_initialized():
-        kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
-        if not os.environ.get("RAY_ADDRESS"):
-            kw["num_cpus"] = int(search["num_cpus"])
-        ray.init(**kw)
+        ray.init(**ray_init_kwargs(cluster_address(), int(search["num_cpus"])))
         started = True
     base = {**dict(training), **dict(search.get("fixed", {})), "num_threads": 1, "progress": False}
     try:
@@ -146,7 +152,9 @@ def run_search(
         if started:
             ray.shutdown()
     cols = {c: c.split("/", 1)[1] for c in df.columns if c.startswith("config/")}
-    out = df.rename(columns=cols)[[*cols.values(), "val_rmse_deg", "test_rmse_deg", "seconds"]]
+    out = df.rename(columns=cols)[[*cols.values(), *RESULT_COLUMNS]]
+    if local:  # a local instance's address means nothing after the call (and would change the metrics)
+        out = out.assign(cluster=LOCAL_CLUSTER)
     return out.sort_values("val_rmse_deg", kind="stable").reset_index(drop=True)
 
 
@@ -157,7 +165,7 @@ def best_setting(
     row = results.iloc[0]
     out = {**dict(training), **dict(fixed or {})}
     for k in results.columns:
-        if k in ("val_rmse_deg", "test_rmse_deg", "seconds"):
+        if k in RESULT_COLUMNS:
             continue
         v = row[k]
         out[k] = (
