@@ -12,7 +12,16 @@ units) is added to every training batch; the loss is MSE, the optimiser Adam (L2
 ``weight_decay``). Every ``eval_every`` epochs (and after the last) the model is
 evaluated on the validation trials - inputs normalised as ``eval_input_scaling``
 says, predictions de-normalised with the training target scaler, RMSE in degrees -
-and the best weights are kept.
+and the best weights are kept. Each evaluation is a row of the validation curve
+(``meta["history"]``: epoch, optimiser step, wall seconds, RMSE, learning rate).
+
+Two optional additions (off by default; Chapter 4's profiles switch them on):
+``lr_schedule="plateau"`` multiplies the learning rate by ``lr_factor`` after
+``lr_patience`` evaluations without a new best, and ``stop_when_converged`` ends
+training at the first evaluation (after ``min_epochs``) at which the model is
+converged by the package's rule (:func:`analysis.coordination.convergence.converged`:
+the last 20 % of the optimiser steps improved the best validation RMSE by less than
+2 %). ``epochs`` is then the cap; a model that reaches it unconverged says so.
 
 Examples
 --------
@@ -25,8 +34,8 @@ Examples
 ...     return pd.DataFrame(np.column_stack([base * k for k in range(1, 10)]), index=t, columns=cols)
 >>> art = fit_coordination_model([trial(0.0)], [trial(1.0)], input_channels=[("jLeftKnee", "Sagittal")],
 ...                              window=5, hidden_size=8, num_layers=1, batch_size=256, epochs=2, eval_every=1)
->>> art.window, art.config["n_inputs"], len(art.meta["history"])
-(5, 1, 2)
+>>> art.window, art.config["n_inputs"], len(art.meta["history"]), sorted(art.meta["history"][0])
+(5, 1, 2, ['epoch', 'lr', 'step', 'val_rmse_deg', 'wall_s'])
 >>> predict_trial(art, trial(2.0)).shape
 (596, 2)
 """
@@ -47,10 +56,12 @@ from torch import nn
 from tqdm.auto import tqdm
 
 from ..allocator import allocator_setting, retain_freed_memory
+from .convergence import converged
 from .model import TARGET_CHANNELS, Channel, CoordinationLSTM, MinMaxScaler, ModelArtifact
 from .windows import WindowedTrials, trial_array
 
 EvalScaling = Literal["per_trial", "training"]
+LRSchedule = Literal["constant", "plateau"]
 
 
 def default_device(device: str | torch.device | None = None) -> torch.device:
@@ -128,6 +139,11 @@ def fit_coordination_model(
     eval_input_scaling: EvalScaling = "per_trial",
     eval_batch_size: int = 65_536,
     num_threads: int | None = None,
+    lr_schedule: LRSchedule = "constant",
+    lr_factor: float = 0.5,
+    lr_patience: int = 2,
+    stop_when_converged: bool = False,
+    min_epochs: int = 1,
 ) -> ModelArtifact:
     """Train the coordination LSTM and return the best-validation model as an artefact.
 
@@ -169,13 +185,21 @@ def fit_coordination_model(
         Windows per batch when validating.
     num_threads
         Torch CPU threads during training (None: unchanged).
+    lr_schedule, lr_factor, lr_patience
+        ``constant``, or ``plateau``: the learning rate times ``lr_factor`` after ``lr_patience``
+        evaluations without a new best validation RMSE.
+    stop_when_converged, min_epochs
+        Stop at the first evaluation after ``min_epochs`` epochs at which the validation curve is converged
+        (:func:`~analysis.coordination.convergence.converged`); ``epochs`` is then the most.
 
     Returns
     -------
     ModelArtifact
-        ``meta`` holds ``history`` (list of ``[epoch, val_rmse_deg]``), ``best_epoch``,
-        ``best_val_rmse_deg``, ``n_train_windows``, ``setup_seconds`` (seeding, network and optimiser),
-        ``train_seconds`` (the epochs and their evaluations), ``windows_per_s``, ``allocator`` and the parameters.
+        ``meta`` holds ``history`` (one dict per evaluation: ``epoch``, ``step`` (optimiser steps so far),
+        ``wall_s`` (training seconds so far), ``val_rmse_deg``, ``lr``), ``best_epoch``, ``best_step``,
+        ``best_val_rmse_deg``, ``epochs_run``, ``steps``, ``stopped`` (``converged`` or ``max_epochs``),
+        ``n_train_windows``, ``setup_seconds`` (seeding, network and optimiser), ``train_seconds`` (the epochs
+        and their evaluations), ``windows_per_s``, ``allocator`` and the parameters.
     """
     net, fitted = fit_network(
         lambda n_in, n_out: CoordinationLSTM(n_in, hidden_size, num_layers, n_out),
@@ -197,6 +221,11 @@ def fit_coordination_model(
         eval_input_scaling=eval_input_scaling,
         eval_batch_size=eval_batch_size,
         num_threads=num_threads,
+        lr_schedule=lr_schedule,
+        lr_factor=lr_factor,
+        lr_patience=lr_patience,
+        stop_when_converged=stop_when_converged,
+        min_epochs=min_epochs,
     )
     return ModelArtifact(
         state_dict={k: v.detach().cpu() for k, v in net.state_dict().items()},
@@ -282,6 +311,11 @@ def fit_network(
     eval_input_scaling: EvalScaling = "per_trial",
     eval_batch_size: int = 65_536,
     num_threads: int | None = None,
+    lr_schedule: LRSchedule = "constant",
+    lr_factor: float = 0.5,
+    lr_patience: int = 2,
+    stop_when_converged: bool = False,
+    min_epochs: int = 1,
 ) -> tuple[nn.Module, Fitted]:
     """The training procedure of :func:`fit_coordination_model` for any network ``make_net(n_inputs, n_outputs)``.
 
@@ -292,6 +326,8 @@ def fit_network(
     target_channels = tuple(tuple(c) for c in target_channels)
     if epochs < 1 or eval_every < 1 or batch_size < 1 or window < 1:
         raise ValueError("epochs, eval_every, batch_size and window must be >= 1")
+    if lr_schedule not in ("constant", "plateau") or not 0 < lr_factor <= 1 or lr_patience < 1:
+        raise ValueError("lr_schedule must be 'constant' or 'plateau', 0 < lr_factor <= 1 and lr_patience >= 1")
     dev = default_device(device)
     if dev.type == "cpu":
         # the step's megabyte buffers are reused from the heap, not page-faulted in afresh (see analysis.allocator)
@@ -316,9 +352,10 @@ def fit_network(
         # the first optimiser of a process imports torch._dynamo (about a second): setup, not training time
         opt = torch.optim.Adam(net.parameters(), lr=learning_rate, weight_decay=weight_decay)
         loss_fn = nn.MSELoss()
-        history: list[list[float]] = []
-        best = (np.inf, 0, copy.deepcopy(net.state_dict()))
+        history: list[dict[str, float]] = []
+        best = (np.inf, 0, 0, copy.deepcopy(net.state_dict()))
         n = len(train)
+        step, since_best, lr, stopped, epoch = 0, 0, float(learning_rate), "max_epochs", 0
         t0 = time.perf_counter()
         for epoch in tqdm(range(1, epochs + 1), disable=not progress, desc="epochs", leave=False):
             net.train()
@@ -331,28 +368,44 @@ def fit_network(
                 loss = loss_fn(net(xb), yb)
                 loss.backward()
                 opt.step()
+                step += 1
             if epoch % eval_every == 0 or epoch == epochs:
                 if val is None or len(val) == 0:
-                    best = (np.nan, epoch, copy.deepcopy(net.state_dict()))
+                    best = (np.nan, epoch, step, copy.deepcopy(net.state_dict()))
                     continue
                 pred = _predict_windows(net, val, eval_batch_size) * span + lo_t
                 true = val.y[val.starts + window - 1]
                 rmse = float(torch.sqrt(((pred - true) ** 2).mean(dim=0)).mean())
-                history.append([epoch, rmse])
+                history.append(
+                    {"epoch": epoch, "step": step, "wall_s": time.perf_counter() - t0, "val_rmse_deg": rmse, "lr": lr}
+                )
                 if rmse < best[0]:
-                    best = (rmse, epoch, copy.deepcopy(net.state_dict()))
+                    best, since_best = (rmse, epoch, step, copy.deepcopy(net.state_dict())), 0
+                else:
+                    since_best += 1
+                if stop_when_converged and epoch >= min_epochs and converged(history):
+                    stopped = "converged"
+                    break
+                if lr_schedule == "plateau" and since_best >= lr_patience:
+                    lr, since_best = lr * lr_factor, 0
+                    for g in opt.param_groups:
+                        g["lr"] = lr
     seconds = time.perf_counter() - t0
-    net.load_state_dict(best[2])
+    net.load_state_dict(best[3])
     net = net.cpu().eval()
     info = {
         "history": history,
         "best_epoch": best[1],
+        "best_step": best[2],
         "best_val_rmse_deg": float(best[0]),
+        "epochs_run": epoch,
+        "steps": step,
+        "stopped": stopped,
         "n_train_windows": len(train),
         "n_val_windows": len(val) if val is not None else 0,
         "setup_seconds": t0 - t_setup,
         "train_seconds": seconds,
-        "windows_per_s": len(train) * epochs / seconds if seconds > 0 else float("nan"),
+        "windows_per_s": len(train) * epoch / seconds if seconds > 0 else float("nan"),
         "device": str(dev),
         "allocator": allocator_setting() if dev.type == "cpu" else "torch CUDA caching allocator",
         "training": {
@@ -365,6 +418,11 @@ def fit_network(
             "seed": seed,
             "train_stride": train_stride,
             "eval_input_scaling": eval_input_scaling,
+            "lr_schedule": lr_schedule,
+            "lr_factor": lr_factor,
+            "lr_patience": lr_patience,
+            "stop_when_converged": stop_when_converged,
+            "min_epochs": min_epochs,
         },
     }
     return net, Fitted(input_channels, target_channels, in_scaler, out_scaler, info)

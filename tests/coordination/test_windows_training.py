@@ -189,8 +189,15 @@ def test_best_validation_epoch_is_kept_and_training_is_deterministic(tmp_path):
     kw = dict(input_channels=IN, window=4, hidden_size=8, num_layers=1, batch_size=64, epochs=6, eval_every=2, seed=3)
     a = fit_coordination_model(train, val, **kw)
     b = fit_coordination_model(train, val, **kw)
-    hist = np.array(a.meta["history"])
+    hist = np.array([[h["epoch"], h["val_rmse_deg"]] for h in a.meta["history"]])
     assert hist[:, 0].tolist() == [2, 4, 6]
+    steps = [h["step"] for h in a.meta["history"]]
+    per_epoch = -(-a.meta["n_train_windows"] // 64)  # batches per epoch
+    assert steps == [2 * per_epoch, 4 * per_epoch, 6 * per_epoch] and a.meta["steps"] == steps[-1]
+    assert all(h["lr"] == pytest.approx(1e-3) for h in a.meta["history"])  # constant schedule by default
+    walls = [h["wall_s"] for h in a.meta["history"]]
+    assert walls == sorted(walls) and walls[-1] <= a.meta["train_seconds"]
+    assert a.meta["stopped"] == "max_epochs" and a.meta["epochs_run"] == 6
     assert a.meta["best_val_rmse_deg"] == pytest.approx(hist[:, 1].min())
     assert a.meta["best_epoch"] == int(hist[hist[:, 1].argmin(), 0])
     for k in a.state_dict:
@@ -204,6 +211,44 @@ def test_best_validation_epoch_is_kept_and_training_is_deterministic(tmp_path):
     # the artefact round-trips and predicts the same
     back = load_artifact(a.save(tmp_path / "m.pt"))
     pd.testing.assert_frame_equal(predict_trial(a, val[0]), predict_trial(back, val[0]))
+
+
+def test_training_stops_when_converged_by_the_reported_rule():
+    from analysis.coordination.convergence import converged
+
+    train, val = [toy_trial(300)], [toy_trial(300, phase=0.5)]
+    kw = dict(input_channels=IN, window=4, hidden_size=8, num_layers=1, batch_size=64, eval_every=1, seed=3)
+    kw.update(learning_rate=0.01, lr_schedule="plateau")
+    a = fit_coordination_model(train, val, epochs=200, stop_when_converged=True, min_epochs=5, **kw)
+    assert a.meta["stopped"] == "converged" and 5 <= a.meta["epochs_run"] < 200
+    assert converged(a.meta["history"]) is True
+    assert converged(a.meta["history"][:-1]) is not True  # it stopped at the first converged evaluation
+    # without early stopping the same seed runs on: the first epochs are identical
+    b = fit_coordination_model(train, val, epochs=a.meta["epochs_run"] + 2, **kw)
+    assert [h["val_rmse_deg"] for h in b.meta["history"][: a.meta["epochs_run"]]] == [
+        h["val_rmse_deg"] for h in a.meta["history"]
+    ]
+    assert b.meta["stopped"] == "max_epochs"
+
+
+def test_plateau_schedule_lowers_the_rate_only_after_patience_without_a_new_best():
+    train, val = [toy_trial(300)], [toy_trial(300, phase=0.5)]
+    kw = dict(input_channels=IN, window=4, hidden_size=8, num_layers=1, batch_size=64, eval_every=1, seed=3)
+    a = fit_coordination_model(
+        train, val, epochs=40, learning_rate=0.05, lr_schedule="plateau", lr_factor=0.5, lr_patience=2, **kw
+    )
+    h = a.meta["history"]
+    lrs = [r["lr"] for r in h]
+    assert lrs[0] == pytest.approx(0.05) and min(lrs) < 0.05  # the rate was lowered at least once
+    best, since = float("inf"), 0
+    for prev, nxt in zip(h, h[1:], strict=False):
+        since = 0 if prev["val_rmse_deg"] < best else since + 1
+        best = min(best, prev["val_rmse_deg"])
+        if nxt["lr"] != prev["lr"]:
+            assert since >= 2 and nxt["lr"] == pytest.approx(prev["lr"] * 0.5)
+            since = 0
+    with pytest.raises(ValueError, match="lr_schedule"):
+        fit_coordination_model(train, val, epochs=1, lr_schedule="cosine", **kw)
 
 
 def test_prediction_is_causal():
