@@ -28,6 +28,7 @@ stages:
       - analysis/io/__init__.py
       - analysis/io/constants.py
       - analysis/io/dataset.py
+      - analysis/io/error_floor.py
       - analysis/io/errors.py
       - analysis/io/lab.py
       - analysis/io/lab_layout.py
@@ -53,6 +54,7 @@ stages:
       - analysis/synth/course.py
       - analysis/synth/course_layout.py
       - analysis/synth/data
+      - analysis/synth/floor.py
       - analysis/synth/gait_curves.py
       - analysis/synth/generator.py
       - analysis/synth/params.py
@@ -278,6 +280,7 @@ stages:
       - notebooks/04_coordinated_movement.ipynb
       - data/interim/synthetic_coordination_hd
       - data/interim/public_mocap
+      - data/raw/synthetic/coordination/error_floor.json
       - analysis/__init__.py
       - analysis/allocator.py
       - analysis/atomic.py
@@ -286,6 +289,7 @@ stages:
       - analysis/io/__init__.py
       - analysis/io/constants.py
       - analysis/io/dataset.py
+      - analysis/io/error_floor.py
       - analysis/io/errors.py
       - analysis/io/interim.py
       - analysis/io/labels.py
@@ -317,6 +321,11 @@ stages:
     metrics:
       - results/ch4/metrics.json:
           cache: false
+    plots:
+      - results/ch4/val_curves:
+          cache: false
+          x: step
+          y: val_rmse_deg
 
   # Chapter 5: unsupervised labelling of locomotion modes; hands the cycle labels and mode patterns to Chapter 6.
   modes:
@@ -457,7 +466,9 @@ stages:
       - analysis/coordination/__init__.py
       - analysis/coordination/baselines.py
       - analysis/coordination/chapter.py
+      - analysis/coordination/cluster.py
       - analysis/coordination/convergence.py
+      - analysis/coordination/curves.py
       - analysis/coordination/experiments.py
       - analysis/coordination/metrics.py
       - analysis/coordination/model.py
@@ -474,6 +485,7 @@ stages:
       - analysis/io/bvh.py
       - analysis/io/constants.py
       - analysis/io/dataset.py
+      - analysis/io/error_floor.py
       - analysis/io/errors.py
       - analysis/io/interim.py
       - analysis/io/kinematics.py
@@ -546,7 +558,16 @@ stages:
       - analysis/paths.py
       - analysis/reference
       - analysis/reporting.py
-      - analysis/summary
+      - analysis/summary/__init__.py
+      - analysis/summary/__main__.py
+      - analysis/summary/compare.py
+      - analysis/summary/forest.py
+      - analysis/summary/html.py
+      - analysis/summary/ledger.py
+      - analysis/summary/ledger_html.py
+      - analysis/summary/markdown.py
+      - analysis/summary/params.py
+      - analysis/summary/table.py
       - environment.lock
       - results/data/provenance.json
       - results/methods/provenance.json

@@ -3,6 +3,9 @@
 # `profile` selects the sizes each section defines under `by_profile`:
 #   smoke   - minutes on a laptop; what `make test` and CI run
 #   default - what `make reproduce` runs (2-core machine, well under an hour per chapter)
+#   paper   - Chapter 4's design (all experiments, up to 10 training subjects per activity, 5 repeats) sized to
+#             finish the coordination stage in at most 2 hours on a 2-core machine; a committed reference run
+#             (docs/reference-runs/paper/) is shown beside the default run. Other sections: as default
 #   full    - the dissertation's sizes (e.g. 500 LSTM epochs, leave-one-trial-out)
 # Switch with `make reproduce PROFILE=full` or `dvc exp run -S profile=full`.
 # Each stage depends on `profile` and on its own section only.
@@ -79,6 +82,8 @@ synth:
       terrain: {n_subjects: 3, trial_minutes: [0.8, 1.0], formats: [lab, mvnx], reserve_generalisation_subject: true,
                 video_fps: 5.0, video_width: 160, video_height: 120}
       course: {n_subjects: 1, n_trials: 1, laps: 1}
+    paper:                       # Chapter 4's design: up to 10 training subjects per activity (+ 1 test, 1 validation)
+      coordination: {n_corridor: 12, n_stairs: 12, n_champ: 12, trial_minutes: [3.0, 4.0], treadmill_minutes: 3.0}
     full:
       coordination: {n_corridor: 11, n_stairs: 44, n_champ: 10, trial_minutes: [10.0, 15.0], treadmill_minutes: 10.0}
       terrain: {n_subjects: 10, trial_minutes: [10.0, 15.0], formats: [lab, mvnx], reserve_generalisation_subject: true,
@@ -207,29 +212,39 @@ coordination:
   unseen_subjects: [U001]        # the Chapter 7 treadmill subject: never trains here
   seed: 40
   repeats: 3                     # leave-subjects-out repeats (held-out subject per activity rotates)
-  val_fraction: 0.3              # a held-out subject's single trial: first 30 % validates, the rest tests
-  compare_validation_subject: true   # also: a separate validation subject per activity (report both)
-  eval_input_scaling: per_trial  # the dissertation normalised every trial; targets use the training average
+  validation: subject            # reported: a separate validation subject per activity (as a new user meets it)
+  compare_validation: true       # also the dissertation's: the held-out subject's first val_fraction validates
+  val_fraction: 0.3
+  eval_input_scaling: per_trial  # the dissertation normalised every trial; targets use the training average.
+                                 # Experiment 1's models are also evaluated with the training scalers (what the
+                                 # real-time controller must use), reported beside
+  n_jobs: 2                      # trainings run at once here (one torch thread each); RAY_ADDRESS set: Ray tasks
+  error_floor: data/raw/synthetic/coordination/error_floor.json   # the generator's floor; null for real data
+  reference_run: docs/reference-runs/paper/results/ch4/metrics.json  # the committed paper-profile run, shown beside
   training:
     window: 10                   # sequence length (Table 4.1 optimum)
     hidden_size: 64              # Table 4.1 optimum
     num_layers: 2                # Table 4.1 optimum
-    learning_rate: 0.003         # 1e-3 in the dissertation with 500 epochs; fewer epochs here
-    batch_size: 512
-    epochs: 10
-    eval_every: 5                # the dissertation's rule
+    learning_rate: 0.003         # 1e-3 in the dissertation with batches of 50,000; benchmarks/bench_coordination.py
+    batch_size: 512              # --curves compares learning rates and batch sizes by time to the plateau
+    epochs: 60                   # the most; training stops when converged (below)
+    eval_every: 1                # validation every epoch (the dissertation: 5; one epoch here is a quarter pass)
     noise_std: 0.02              # Table 4.1 optimum
     weight_decay: 0.0            # Table 4.1 optimum (no L2)
     train_stride: 4              # every 4th window (consecutive windows share 9 of 10 frames)
-    num_threads: 1               # one torch thread: on the shared 2-core machine 2 threads ran ~6x slower
-                                 # (4,000 vs 680 windows/s with other jobs running); null: torch's default
+    num_threads: 1               # one torch thread per training: on this 2-core machine n_jobs trainings run at once
     device: null                 # CUDA when available
-  default_model_epochs: 20       # the model saved for Chapter 7 (all cohort subjects but U001)
+    lr_schedule: plateau         # learning rate x lr_factor after lr_patience evaluations without a new best
+    lr_factor: 0.5
+    lr_patience: 2
+    stop_when_converged: true    # early stopping = the convergence rule (last 20 % of steps < 2 % better)
+    min_epochs: 10
+  default_model_epochs: 60       # the most epochs of the model saved for Chapter 7 (all cohort subjects but U001)
   default_model_val_fraction: 0.2
   alpha: 0.05
   tost_low_deg: -3.0             # +/-3 deg: best-case MDC of sagittal ankle kinematics (section 4.2.7)
   tost_high_deg: 3.0
-  data_subjects: [1, 3, 5]       # stairs training subjects (default cohort: 6 stairs subjects, 1 held out)
+  data_subjects: [1, 2, 4]       # stairs training subjects (default cohort: 6 stairs subjects, 1 tests, 1 validates)
   data_percent: [25, 50, 100]    # percent of each training subject's stairs data
   baselines: [linear, mlp]       # the earlier comparison (multivariate linear regression, fully connected)
   mlp_hidden: [64, 64]
@@ -258,14 +273,16 @@ coordination:
     group_by: {bandai-namco-1: style, cmu-bvh-iclone: subject}
     n_folds: 3
     rate_hz: 60.0                # Bandai Namco is 30 Hz, CMU 120 Hz: resampled so L frames span the same time
-    training: {epochs: 10, train_stride: 2}
+    training: {epochs: 40, train_stride: 2}
   progress: false
   by_profile:
     smoke:                       # 2+2+2 subjects, 0.5 min trials: exercises every step, numbers meaningless
       repeats: 2
-      compare_validation_subject: false   # needs >= 3 subjects per activity
-      training: {hidden_size: 16, epochs: 1, eval_every: 1, train_stride: 8, batch_size: 256}
-      default_model_epochs: 1
+      validation: trial          # a separate validation subject needs >= 3 subjects per activity
+      compare_validation: false
+      n_jobs: 1
+      training: {hidden_size: 16, epochs: 2, eval_every: 1, train_stride: 8, batch_size: 256, min_epochs: 1}
+      default_model_epochs: 2
       data_subjects: [1]
       data_percent: [50, 100]
       mlp_hidden: [16]
@@ -286,6 +303,11 @@ coordination:
         group_by: {bandai-namco-1: style}
         n_folds: 2
         training: {epochs: 1, train_stride: 4}
+    paper:                       # the dissertation's design on a 2-core machine (coordination stage <= 2 h):
+      repeats: 5                 # 12 + 12 + 12 subjects (synth.by_profile.paper), 5 distinct held-out subjects
+      reference_run: null        # this profile is the reference run
+      data_subjects: [1, 3, 5, 10]
+      data_percent: [25, 50, 75, 100]
     full:                        # the dissertation's sizes (65-subject cohort)
       repeats: 30
       training: {learning_rate: 0.001, batch_size: 50000, epochs: 500, train_stride: 1, num_threads: null}

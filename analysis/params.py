@@ -2,7 +2,7 @@
 
 Layout of ``params.yaml``::
 
-    profile: default          # smoke | default | full
+    profile: default          # smoke | default | paper | full
     methods:                  # one section per stage (chapter)
       alpha: 0.05
       n_simulations: 2000
@@ -53,8 +53,8 @@ from pydantic import ValidationError
 
 from .paths import PARAMS_FILE
 
-PROFILES: tuple[str, ...] = ("smoke", "default", "full")
-Profile = Literal["smoke", "default", "full"]
+PROFILES: tuple[str, ...] = ("smoke", "default", "paper", "full")
+Profile = Literal["smoke", "default", "paper", "full"]
 
 
 class ParameterError(ValueError):

@@ -116,6 +116,7 @@ class StageSpec:
     data_deps: tuple[str, ...] = ()
     outs: tuple[Out, ...] = ()
     metrics: tuple[str, ...] = ()
+    plots: tuple[tuple[str, str, str], ...] = ()
     locks: tuple[str, ...] = LOCKS_MODULE
     comment: str = ""
     foreach: str | None = None
@@ -135,7 +136,11 @@ CHAPTER_DATA_DEPS: dict[str, tuple[str, ...]] = {
     "data": ("data/interim", "data/raw/synthetic/terrain/pupil"),
     "methods": (),
     "localization": ("data/interim/synthetic_course",),
-    "coordination": ("data/interim/synthetic_coordination_hd", "data/interim/public_mocap"),
+    "coordination": (
+        "data/interim/synthetic_coordination_hd",
+        "data/interim/public_mocap",
+        "data/raw/synthetic/coordination/error_floor.json",
+    ),
     "modes": ("data/interim/synthetic_terrain", "data/interim/public_mocap"),
     "vision": (
         "data/interim/synthetic_terrain",
@@ -153,6 +158,11 @@ CHAPTER_DATA_DEPS: dict[str, tuple[str, ...]] = {
 CHAPTER_EXTRA_OUTS: dict[str, tuple[str, ...]] = {
     "coordination": ("data/processed/models/coordination_default.pt",),
     "modes": ("data/processed/gait_cycle_labels.parquet", "data/processed/gait_cycle_modes.parquet"),
+}
+
+#: Chapter slug -> its DVC plots: (folder or file, x field, y field); ``dvc plots show`` / ``dvc plots diff``.
+CHAPTER_PLOTS: dict[str, tuple[tuple[str, str, str], ...]] = {
+    "coordination": (("results/ch4/val_curves", "step", "val_rmse_deg"),),
 }
 
 #: Stage name -> the comment written above it.
@@ -197,6 +207,7 @@ def _chapter_stage(c: Chapter) -> StageSpec:
         data_deps=(c.notebook, *CHAPTER_DATA_DEPS[c.slug]),
         outs=outs,
         metrics=(f"results/{key}/metrics.json",),
+        plots=CHAPTER_PLOTS.get(c.slug, ()),
         locks=LOCKS_NOTEBOOK,
         comment=COMMENTS.get(c.slug, ""),
     )
@@ -568,6 +579,10 @@ def _stage_lines(spec: StageSpec, root: Path | None = None) -> list[str]:
         lines += [f"{ind}outs:", *_out_lines(spec.outs, ind)]
     if spec.metrics:
         lines += [f"{ind}metrics:", *_out_lines((Out(m, cache=False) for m in spec.metrics), ind)]
+    if spec.plots:
+        lines.append(f"{ind}plots:")
+        for path, x, y in spec.plots:
+            lines += [f"{ind}  - {path}:", f"{ind}      cache: false", f"{ind}      x: {x}", f"{ind}      y: {y}"]
     return lines
 
 

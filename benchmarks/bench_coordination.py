@@ -10,7 +10,15 @@ data are absent. A third variant, ``plain_retain``, is the plain loop with the a
 separates the two sources of difference. Each variant's rate is the median over alternating rounds, each in
 a fresh process. Prints one line per variant and the ratios; the target is ours >= plain and peak < 8 GiB.
 
-Usage: ``python benchmarks/bench_coordination.py [--epochs N] [--rounds R] [--profile default]``
+Time to convergence: the default model trained as the profile trains it (early stopping on the convergence rule,
+:mod:`analysis.coordination.convergence`), in its own process: the wall seconds until its validation RMSE first
+came within 2 % of its best (the plateau), the wall seconds until the rule stopped it, the epochs and optimiser
+steps, and its peak memory. ``--sweep LR:BATCH,...`` trains experiment 1's first split (validation subject) once
+per learning rate and batch size and prints the same times for each: the learning curves behind the profile's
+choice of learning rate and batch size.
+
+Usage: ``python benchmarks/bench_coordination.py [--epochs N] [--rounds R] [--profile default]
+[--sweep 0.003:512,0.001:2048]``
 """
 
 from __future__ import annotations
@@ -139,15 +147,87 @@ def run_variant(which: str, profile: str, epochs: int) -> dict:
 VARIANTS = ("ours", "plain", "plain_retain")
 
 
+def _plateau(history: list[dict], best: float) -> dict:
+    """Wall seconds and steps of the first evaluation within 2 % of ``best``, and of the last one."""
+    first = next(h for h in history if h["val_rmse_deg"] <= 1.02 * best)
+    return {
+        "plateau_s": first["wall_s"],
+        "plateau_step": first["step"],
+        "stop_s": history[-1]["wall_s"],
+        "stop_step": history[-1]["step"],
+    }
+
+
+def run_convergence(profile: str, setting: str | None) -> dict:
+    """Train to convergence: the default model (``setting`` None) or experiment 1's first split at ``LR:BATCH``."""
+    from analysis import params, paths
+    from analysis.coordination.chapter import training_kwargs
+    from analysis.coordination.experiments import fit_default_model, load_cohort
+    from analysis.coordination.model import INPUT_SETS
+    from analysis.coordination.splits import subject_split
+    from analysis.coordination.training import fit_coordination_model
+
+    P = params.stage_parameters("coordination", profile=profile)["coordination"]
+    cohort = load_cohort(paths.INTERIM_DIR, P["source"], exclude_subjects=P["unseen_subjects"])
+    tr = training_kwargs(P["training"])
+    if setting is None:
+        art = fit_default_model(
+            cohort,
+            training={**tr, "epochs": P["default_model_epochs"]},
+            val_fraction=P["default_model_val_fraction"],
+            seed=P["seed"],
+        )
+        what = "default model"
+    else:
+        lr, bs = setting.split(":")
+        tr.update(learning_rate=float(lr), batch_size=int(bs))
+        split = subject_split(cohort.index, repeat=0, validation="subject", val_fraction=P["val_fraction"])
+        art = fit_coordination_model(
+            cohort.parts(split.train),
+            cohort.parts(split.val),
+            input_channels=INPUT_SETS["full_body"],
+            seed=P["seed"],
+            **tr,
+        )
+        what = f"experiment 1 split 0, lr {float(lr):g}, batch {int(bs)}"
+    m = art.meta
+    return {
+        "what": what,
+        "best_val_rmse_deg": m["best_val_rmse_deg"],
+        "epochs_run": m["epochs_run"],
+        "stopped": m["stopped"],
+        "windows_per_s": m["windows_per_s"],
+        "train_s": m["train_seconds"],
+        "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        **_plateau(m["history"], m["best_val_rmse_deg"]),
+    }
+
+
+def _convergence_line(r: dict) -> str:
+    return (
+        f"{r['what']}: best validation RMSE {r['best_val_rmse_deg']:.2f} deg; plateau (within 2 % of the best) after "
+        f"{r['plateau_s']:.0f} s / {r['plateau_step']} steps; stopped ({r['stopped']}) after {r['stop_s']:.0f} s / "
+        f"{r['stop_step']} steps, {r['epochs_run']} epochs; {r['windows_per_s']:.0f} windows/s; "
+        f"peak RSS {r['peak_rss_mib']:.0f} MiB"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", default="default")
     ap.add_argument("--epochs", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=3, help="alternating rounds; the median of each variant is compared")
     ap.add_argument("--variant", choices=VARIANTS, help=argparse.SUPPRESS)
+    ap.add_argument("--convergence", nargs="?", const="default", help=argparse.SUPPRESS)
+    ap.add_argument("--sweep", default="", help="LR:BATCH settings to time to convergence (comma-separated)")
+    ap.add_argument("--no-convergence", action="store_true", help="skip the time-to-convergence run")
     args = ap.parse_args()
     if args.variant:
         print(json.dumps(run_variant(args.variant, args.profile, args.epochs)))
+        return
+    if args.convergence:
+        setting = None if args.convergence == "default" else args.convergence
+        print(json.dumps(run_convergence(args.profile, setting)))
         return
     runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
     for _ in range(args.rounds):  # alternate the variants, each in a fresh process (shared-machine noise)
@@ -180,6 +260,19 @@ def main() -> None:
     )
     peak = max(x["peak_rss_mib"] for x in runs["ours"]) / 1024
     print(f"peak memory ours {peak:.2f} GiB (target < 8 GiB)")
+    settings = ([] if args.no_convergence else ["default"]) + [x for x in args.sweep.split(",") if x]
+    for setting in settings:
+        try:
+            out = subprocess.run(
+                [sys.executable, __file__, "--convergence", setting, "--profile", args.profile],
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+        except subprocess.CalledProcessError as exc:
+            print(f"time to convergence ({setting}): not run ({exc.stderr.strip().splitlines()[-1]})")
+            continue
+        print("time to convergence, " + _convergence_line(json.loads(out.stdout.strip().splitlines()[-1])))
 
 
 if __name__ == "__main__":

@@ -33,8 +33,22 @@ import numpy as np
 import pandas as pd
 
 from .. import chapters, paths
-from . import plots, realmocap, report, search
-from .experiments import MEASURES, RESULT_COLUMNS, Cohort, find_transition, fit_default_model, load_cohort, run_repeats
+from . import cluster, plots, realmocap, report, search
+from .cluster import map_tasks
+from .curves import CurveLog
+from .experiments import (
+    MEASURES,
+    RESULT_COLUMNS,
+    Cohort,
+    RepeatOutput,
+    evaluate,
+    find_transition,
+    fit_default_model,
+    held_out_subjects,
+    load_cohort,
+    run_repeat,
+    run_repeats,
+)
 from .metrics import chapter_metrics, joint_mean
 from .model import INPUT_SETS, ModelArtifact
 
@@ -66,45 +80,75 @@ def training_kwargs(training: Mapping[str, Any], *, progress: bool = False, **ov
     return {**dict(training), **overrides, "progress": progress}
 
 
-def _common(P: CoordinationParams, progress: bool | None = None) -> dict[str, Any]:
+#: What :func:`experiment_activity`'s models pass to ``on_model`` (repeat, artefact, split).
+OnModel = Callable[[int, ModelArtifact, Any], None]
+
+
+def _common(P: CoordinationParams, progress: bool | None = None, on_model: OnModel | None = None) -> dict[str, Any]:
     """The keyword arguments of ``run_repeats`` every experiment shares (``progress`` None: ``P.progress``)."""
     return {
         "repeats": P.repeats,
         "seed": P.seed,
+        "validation": P.validation,
         "val_fraction": P.val_fraction,
         "eval_input_scaling": P.eval_input_scaling,
         "progress": P.progress if progress is None else progress,
+        "n_jobs": P.n_jobs,
+        "on_model": on_model,
     }
+
+
+def other_validation(validation: str) -> str:
+    """The validation variant reported beside ``validation`` (``subject`` <-> ``trial``)."""
+    return "trial" if validation == "subject" else "subject"
+
+
+def other_scaling(scaling: str) -> str:
+    """The input scaling reported beside ``scaling`` (``per_trial`` <-> ``training``)."""
+    return "training" if scaling == "per_trial" else "per_trial"
 
 
 def experiment_activity(
     cohort: Cohort,
     P: CoordinationParams,
     *,
-    validation: str = "trial",
+    validation: str | None = None,
     keep_predictions: bool = False,
     progress: bool | None = None,
+    on_model: OnModel | None = None,
 ) -> tuple[pd.DataFrame, dict[int, dict[str, Any]]]:
-    """Experiment 1: one full-body model on all activities, evaluated per activity (table, kept predictions)."""
+    """Experiment 1: one full-body model on all activities, evaluated per activity (table, kept predictions).
+
+    ``validation`` None: ``P.validation`` (the reported variant).
+    """
+    common = _common(P, progress, on_model)
+    if validation is not None:
+        common["validation"] = validation
     return run_repeats(
         cohort,
         training=training_kwargs(P.training.model_dump()),
         input_channels="full_body",
-        validation=validation,
         keep_predictions=keep_predictions,
-        **_common(P, progress),
+        **common,
     )
 
 
-def experiment_sensors(cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None) -> pd.DataFrame:
+def experiment_sensors(
+    cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None, on_model: OnModel | None = None
+) -> pd.DataFrame:
     """Experiment 2: the lower-limb input set (compare with experiment 1's full body)."""
     res, _ = run_repeats(
-        cohort, training=training_kwargs(P.training.model_dump()), input_channels="lower_limb", **_common(P, progress)
+        cohort,
+        training=training_kwargs(P.training.model_dump()),
+        input_channels="lower_limb",
+        **_common(P, progress, on_model),
     )
     return res
 
 
-def experiment_ablation(cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None) -> pd.DataFrame:
+def experiment_ablation(
+    cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None, on_model: OnModel | None = None
+) -> pd.DataFrame:
     """Experiment 4: the ankle predicted *with* the measured right knee among the inputs (ankle-only target).
 
     Experiment 1's ankle (inputs: everything but both targets) is the model without the knee.
@@ -114,48 +158,94 @@ def experiment_ablation(cohort: Cohort, P: CoordinationParams, *, progress: bool
         training=training_kwargs(P.training.model_dump()),
         input_channels=INPUT_SETS["full_body_with_knee"],
         target_channels=ANKLE_ONLY,
-        **_common(P, progress),
+        **_common(P, progress, on_model),
     )
     return res
 
 
+def scaling_evaluation(cohort: Cohort, scaling: str) -> tuple[list[pd.DataFrame], OnModel]:
+    """Tables of experiment 1's models evaluated with input ``scaling``, and the ``on_model`` that fills them.
+
+    No retraining: the same models and held-out subjects, the test inputs normalised the other way (the
+    real-time controller has only the training scalers: ``training``).
+    """
+    tables: list[pd.DataFrame] = []
+
+    def on_model(r: int, art: ModelArtifact, split: Any) -> None:
+        table, _ = evaluate(art, cohort, split.test, eval_input_scaling=scaling)  # type: ignore[arg-type]
+        table.insert(0, "repeat", r)
+        table.insert(2, "subject", table["activity"].map(held_out_subjects(cohort, split)))
+        tables.append(table.assign(eval_input_scaling=scaling))
+
+    return tables, on_model
+
+
+def _level_repeat(item: tuple[tuple[int | None, float, int], dict[str, Any]], cohort: Cohort) -> RepeatOutput:
+    """One (level, repeat) of experiment 3: :func:`~analysis.coordination.experiments.run_repeat` (a map task)."""
+    (n_subjects, percent, r), kw = item
+    return run_repeat(r, cohort, n_subjects=n_subjects, percent=percent, **kw)
+
+
 def experiment_data(
-    cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None
+    cohort: Cohort,
+    P: CoordinationParams,
+    *,
+    progress: bool | None = None,
+    on_model: Callable[[str], OnModel | None] | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Experiment 3 on stairs: number of training subjects, and percent of each subject's data.
 
     Returns (by subjects: column ``n_subjects``; by percent: column ``percent``). A level equal to all the
     training subjects at 100 % is trained once and shared (columns ``train_subjects`` and ``train_percent``
     name the model a row comes from). A cohort with a single stairs subject (nothing left
-    to train on once it is held out) gives two empty tables.
+    to train on once it is held out) gives two empty tables. ``on_model(level name)``: the callback for that
+    level's models (e.g. the validation-curve log), or None.
     """
     stairs = cohort.index["group"] == "stairs"
-    n_available = cohort.index.loc[stairs, "subject"].nunique() - 1
+    # one stairs subject tests; with a separate validation subject a second one validates
+    n_available = cohort.index.loc[stairs, "subject"].nunique() - 1 - (P.validation == "subject")
     if n_available < 1:
         empty = pd.DataFrame(columns=[*RESULT_COLUMNS])
         return empty.assign(n_subjects=pd.Series(dtype=int)), empty.assign(percent=pd.Series(dtype=float))
-    cache: dict[tuple[int, float], pd.DataFrame] = {}
-
-    def trained(n: int, pct: float) -> pd.DataFrame:
-        key = (min(n, n_available), pct)
-        if key not in cache:
-            res, _ = run_repeats(
-                cohort,
-                training=training_kwargs(P.training.model_dump()),
-                groups=("stairs",),
-                n_subjects=None if key[0] >= n_available else key[0],
-                percent=pct,
-                **_common(P, progress),
-            )
-            cache[key] = res.assign(train_subjects=key[0], train_percent=key[1])
-        return cache[key]
-
     too_many = [n for n in P.data_subjects if n > n_available]
     if too_many:
         raise ValueError(
             f"data_subjects {too_many}: the cohort has {n_available} stairs subjects to train on "
-            f"(one is held out); use a bigger cohort (profile full) or fewer subjects"
+            f"(one is held out{', one validates' if P.validation == 'subject' else ''}); use a bigger cohort "
+            "(profile paper or full) or fewer subjects"
         )
+    levels = list(
+        dict.fromkeys([(n, 100.0) for n in P.data_subjects] + [(n_available, float(p)) for p in P.data_percent])
+    )
+    kw = {
+        "training": training_kwargs(P.training.model_dump()),
+        "input_channels": INPUT_SETS["full_body"],
+        "groups": ("stairs",),
+        "validation": P.validation,
+        "val_fraction": P.val_fraction,
+        "seed": P.seed,
+        "eval_input_scaling": P.eval_input_scaling,
+        "return_artifact": on_model is not None,
+    }
+    # every (level, repeat) is one independent training: all of them go out at once (n_jobs, or a Ray cluster)
+    items = [((None if n >= n_available else n, pct, r), kw) for n, pct in levels for r in range(P.repeats)]
+    show = P.progress if progress is None else progress
+    outs = iter(map_tasks(_level_repeat, items, shared=cohort, n_jobs=P.n_jobs, progress=show, desc="data levels"))
+    cache: dict[tuple[int, float], pd.DataFrame] = {}
+    for n, pct in levels:
+        callback = on_model(f"exp3_n{n}_p{pct:g}") if on_model else None
+        tables = []
+        for r in range(P.repeats):
+            out = next(outs)
+            tables.append(out.table)
+            if callback is not None:
+                callback(r, out.artifact, out.split)
+        res = pd.concat(tables, ignore_index=True)[list(RESULT_COLUMNS)]
+        cache[(n, pct)] = res.assign(train_subjects=n, train_percent=pct)
+
+    def trained(n: int, pct: float) -> pd.DataFrame:
+        return cache[(n, pct)]
+
     by_n = pd.concat([trained(n, 100.0).assign(n_subjects=n) for n in P.data_subjects], ignore_index=True)
     by_p = pd.concat(
         [trained(n_available, float(p)).assign(percent=float(p)) for p in P.data_percent], ignore_index=True
@@ -163,8 +253,10 @@ def experiment_data(
     return by_n, by_p
 
 
-def experiment_baselines(cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None) -> pd.DataFrame:
-    """The baselines on experiment 1's splits and windows (column ``model``)."""
+def experiment_baselines(
+    cohort: Cohort, P: CoordinationParams, *, progress: bool | None = None, on_model: OnModel | None = None
+) -> pd.DataFrame:
+    """The baselines on experiment 1's splits and windows (column ``model``); ``on_model``: the MLP's models."""
     tables = []
     for kind in P.baselines:
         res, _ = run_repeats(
@@ -173,7 +265,7 @@ def experiment_baselines(cohort: Cohort, P: CoordinationParams, *, progress: boo
             input_channels="full_body",
             model=kind,
             mlp_hidden=tuple(P.mlp_hidden),
-            **_common(P, progress),
+            **_common(P, progress, on_model if kind == "mlp" else None),
         )
         tables.append(res.assign(model=kind))
     return pd.concat(tables, ignore_index=True) if tables else pd.DataFrame()
@@ -230,6 +322,19 @@ def transition_example(
 _ANKLE = ("jRightAnkle", "Sagittal")
 
 
+def read_floor(path: str | Path | None) -> dict[str, Any] | None:
+    """The generator's error-floor file (:func:`analysis.io.error_floor.read_error_floor`), or None for no path.
+
+    A relative path is under the output root (:data:`analysis.paths.OUTPUT_ROOT`, where the data are).
+    """
+    if path is None:
+        return None
+    from ..io.error_floor import read_error_floor
+
+    p = Path(path)
+    return read_error_floor(p if p.is_absolute() else paths.OUTPUT_ROOT / p)
+
+
 def transition_metrics(example: Mapping[str, Any] | None) -> dict[str, Any] | None:
     """Experiment 5's numbers: the ankle RMSE before and after the transition of :func:`transition_example`.
 
@@ -281,10 +386,16 @@ class CoordinationResult(chapters.ChapterResult):
     default_model
         The model saved for Chapter 7 (:func:`~analysis.coordination.experiments.fit_default_model`).
     exp1, kept
-        Experiment 1's results table and the test predictions of every repeat
+        Experiment 1's results table (validation: ``params.validation``) and the test predictions of every repeat
         (``{repeat: {"split": Split, "predictions": {part number: DataFrame}}}``).
-    exp1_subject
-        Experiment 1 with a separate validation subject (None unless ``compare_validation_subject``).
+    exp1_variant
+        Experiment 1 with the other validation set (None unless ``compare_validation``).
+    exp1_scaling
+        Experiment 1's models evaluated with the other input scaling (:func:`scaling_evaluation`).
+    curves
+        The validation curve of every trained model (:class:`~analysis.coordination.curves.CurveLog`).
+    error_floor
+        The generator's error-floor file (:func:`read_floor`), or None (real recordings, or no file).
     sensors, ablation
         Experiments 2 (lower-limb inputs) and 4 (ankle with the measured knee among the inputs).
     by_n, by_p
@@ -310,7 +421,10 @@ class CoordinationResult(chapters.ChapterResult):
     default_model: ModelArtifact
     exp1: pd.DataFrame
     kept: dict[int, dict[str, Any]]
-    exp1_subject: pd.DataFrame | None
+    exp1_variant: pd.DataFrame | None
+    exp1_scaling: pd.DataFrame | None
+    curves: CurveLog
+    error_floor: dict[str, Any] | None
     sensors: pd.DataFrame
     by_n: pd.DataFrame
     by_p: pd.DataFrame
@@ -338,7 +452,9 @@ class CoordinationResult(chapters.ChapterResult):
         m = chapter_metrics(
             self.params,
             exp1=self.exp1,
-            exp1_subject=self.exp1_subject,
+            exp1_variant=self.exp1_variant,
+            exp1_scaling=self.exp1_scaling,
+            error_floor=self.error_floor,
             sensors=self.sensors,
             ablation=self.ablation,
             by_n=self.by_n,
@@ -355,14 +471,22 @@ class CoordinationResult(chapters.ChapterResult):
         m["timings_s"] = dict(self.timings_s)
         return m
 
+    def write_curves(self, folder: str | Path | None = None) -> list[Path]:
+        """Every model's validation curve as CSV (default ``results/ch4/val_curves/``, the DVC plots folder)."""
+        return self.curves.write(folder or paths.results_dir(self.chapter.results_key) / "val_curves")
+
     def figure_data_source(self, name: str) -> str:
         """The data source to stamp on figure ``name`` (the real-mocap figure is ``real public mocap``)."""
         return "real public mocap" if name == "real_mocap_rmse" else self.data_source
 
-    def figures(self) -> Mapping[str, Any]:
+    def figures(self, reference_rmse: Mapping[tuple[str, str], float] | None = None) -> Mapping[str, Any]:
         """The chapter's figures by name (:data:`analysis.coordination.plots.FIGURE_NAMES`), built when looked up.
 
-        Fig 4.7 is absent when experiment 3 was skipped, Fig 4.5 when no test part has the transition.
+        ``reference_rmse``: values drawn as hollow diamonds on the error-floor figure (the notebook passes the
+        dissertation's, :func:`analysis.coordination.findings.dissertation_rmse`).
+
+        Fig 4.7 is absent when experiment 3 was skipped, Fig 4.5 when no test part has the transition, the
+        error-floor figure when there is no floor (real recordings).
         """
         P = self.params
         builders: dict[str, Callable[[], Any]] = {
@@ -375,15 +499,21 @@ class CoordinationResult(chapters.ChapterResult):
                 self.transition, before=P.transition_before, after=P.transition_after, window_s=P.transition_window_s
             ),
             "real_mocap_rmse": lambda: plots.real_mocap_rmse(self.real),
+            "validation_curves": lambda: plots.validation_curves(self.curves.frame()),
+            "error_floor": lambda: plots.error_floor(
+                report.floor_table(self.metrics(), self.order), reference=reference_rmse
+            ),
         }
         if self.by_n.empty:
             del builders["fig4_7_amount_of_data"]
         if self.transition is None:
             del builders["fig4_5_transition"]
+        if self.error_floor is None:
+            del builders["error_floor"]
         return _Figures(builders)
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        """The tables the notebook shows, by name (``validation`` only with ``compare_validation_subject``).
+        """The tables the notebook shows, by name (``validation`` only with ``compare_validation``).
 
         The statistics tables (``activity_tests``, ``sensor_tost``, ``data_tests``, ``knee_ablation``) come from
         :func:`analysis.coordination.report.stats_tables`: one row per test, with its ``unit`` of analysis.
@@ -421,16 +551,30 @@ class CoordinationResult(chapters.ChapterResult):
                 ["rmse_deg", "pcc", "percent_rom_error"]
             ].mean(),
         }
-        if self.exp1_subject is not None and len(self.exp1_subject):
+        if self.exp1_variant is not None and len(self.exp1_variant):
+            names = {"trial": "trial of the held-out subject", "subject": "separate subject"}
             both = pd.concat(
                 [
-                    self.exp1.assign(validation="trial of the held-out subject"),
-                    self.exp1_subject.assign(validation="separate subject"),
+                    self.exp1.assign(validation=names[P.validation] + " (reported)"),
+                    self.exp1_variant.assign(validation=names[other_validation(P.validation)]),
                 ]
             )
             out["validation"] = (
                 both.groupby(["validation", "activity", "joint"])[["rmse_deg", "pcc"]].mean().unstack("validation")
             )
+        if self.exp1_scaling is not None and len(self.exp1_scaling):
+            both = pd.concat(
+                [self.exp1.assign(eval_input_scaling=P.eval_input_scaling + " (reported)"), self.exp1_scaling]
+            )
+            out["input_scaling"] = (
+                both.groupby(["eval_input_scaling", "activity", "joint"])[["rmse_deg", "pcc"]]
+                .mean()
+                .unstack("eval_input_scaling")
+                .reindex(order, level=0)
+            )
+        out["curves"] = self.curves.summary()
+        if self.error_floor is not None:
+            out["error_floor"] = report.floor_table(m, order)
         return out
 
 
@@ -469,81 +613,96 @@ def run(
         timings[name] = time.perf_counter() - t
 
     cohort = load_cohort(paths.INTERIM_DIR, P.source, exclude_subjects=P.unseen_subjects)
+    floor = read_floor(P.error_floor)
+    curves = CurveLog()
 
-    t = time.perf_counter()
-    default_model = fit_default_model(
-        cohort,
-        training=training_kwargs(P.training.model_dump(), progress=show, epochs=P.default_model_epochs),
-        val_fraction=P.default_model_val_fraction,
-        seed=P.seed,
-        eval_input_scaling=P.eval_input_scaling,
-        meta={"profile": profile, "source": P.source},
-    )
-    if model_file is not None:
-        paths.ensure_dir(Path(model_file).parent)
-        default_model.save(model_file)
-    timed("default_model_s", t)
-
-    t = time.perf_counter()
-    exp1, kept = experiment_activity(cohort, P, keep_predictions=True, progress=show)
-    timed("exp1_s", t)
-    exp1_subject = None
-    if P.compare_validation_subject:
+    with cluster.ray_session(P.n_jobs):  # one Ray connection for every experiment (none when n_jobs is 1)
         t = time.perf_counter()
-        exp1_subject, _ = experiment_activity(cohort, P, validation="subject", progress=show)
-        timed("exp1_validation_subject_s", t)
-
-    t = time.perf_counter()
-    sensors = experiment_sensors(cohort, P, progress=show)
-    timed("exp2_s", t)
-
-    t = time.perf_counter()
-    by_n, by_p = experiment_data(cohort, P, progress=show)
-    timed("exp3_s", t)
-
-    t = time.perf_counter()
-    ablation = experiment_ablation(cohort, P, progress=show)
-    timed("exp4_s", t)
-
-    tr = transition_example(
-        cohort,
-        kept,
-        before=P.transition_before,
-        after=P.transition_after,
-        window_s=P.transition_window_s,
-    )
-
-    t = time.perf_counter()
-    baselines = experiment_baselines(cohort, P, progress=show)
-    timed("baselines_s", t)
-
-    t = time.perf_counter()
-    search_results = search.run_search(
-        cohort, search=P.search.model_dump(), training=P.training.model_dump(), seed=P.seed, val_fraction=P.val_fraction
-    )
-    best = search.best_setting(search_results, P.training.model_dump(), P.search.fixed)
-    timed("exp6_search_s", t)
-
-    t = time.perf_counter()
-    real_tables, real_info = [], {}
-    for coll in P.real_mocap.collections:
-        rc = realmocap.load_collection(
-            paths.INTERIM_DIR,
-            P.real_mocap.source,
-            coll,
-            group_by=P.real_mocap.group_by[coll],
-            rate_hz=P.real_mocap.rate_hz,
-        )
-        tab, info = realmocap.run_collection(
-            rc,
-            n_folds=P.real_mocap.n_folds,
+        default_model = fit_default_model(
+            cohort,
+            training=training_kwargs(P.training.model_dump(), progress=show, epochs=P.default_model_epochs),
+            val_fraction=P.default_model_val_fraction,
             seed=P.seed,
-            training=training_kwargs(P.training.model_dump(), progress=show, **P.real_mocap.training),
+            eval_input_scaling=P.eval_input_scaling,
+            meta={"profile": profile, "source": P.source},
         )
-        real_tables.append(tab.assign(collection=coll))
-        real_info[coll] = info
-    real = pd.concat(real_tables, ignore_index=True)
-    timed("exp7_real_mocap_s", t)
+        curves.add("default_model", "all", default_model.meta)
+        if model_file is not None:
+            paths.ensure_dir(Path(model_file).parent)
+            default_model.save(model_file)
+        timed("default_model_s", t)
+
+        t = time.perf_counter()
+        scaled, evaluate_scaled = scaling_evaluation(cohort, other_scaling(P.eval_input_scaling))
+        exp1, kept = experiment_activity(
+            cohort, P, keep_predictions=True, progress=show, on_model=curves.recorder("exp1", evaluate_scaled)
+        )
+        exp1_scaling = pd.concat(scaled, ignore_index=True) if scaled else None
+        timed("exp1_s", t)
+        exp1_variant = None
+        if P.compare_validation:
+            t = time.perf_counter()
+            variant = other_validation(P.validation)
+            exp1_variant, _ = experiment_activity(
+                cohort, P, validation=variant, progress=show, on_model=curves.recorder(f"exp1_validation_{variant}")
+            )
+            timed(f"exp1_validation_{variant}_s", t)
+
+        t = time.perf_counter()
+        sensors = experiment_sensors(cohort, P, progress=show, on_model=curves.recorder("exp2"))
+        timed("exp2_s", t)
+
+        t = time.perf_counter()
+        by_n, by_p = experiment_data(cohort, P, progress=show, on_model=curves.recorder)
+        timed("exp3_s", t)
+
+        t = time.perf_counter()
+        ablation = experiment_ablation(cohort, P, progress=show, on_model=curves.recorder("exp4"))
+        timed("exp4_s", t)
+
+        tr = transition_example(
+            cohort,
+            kept,
+            before=P.transition_before,
+            after=P.transition_after,
+            window_s=P.transition_window_s,
+        )
+
+        t = time.perf_counter()
+        baselines = experiment_baselines(cohort, P, progress=show, on_model=curves.recorder("baselines_mlp"))
+        timed("baselines_s", t)
+
+        t = time.perf_counter()
+        search_results = search.run_search(
+            cohort,
+            search=P.search.model_dump(),
+            training=P.training.model_dump(),
+            seed=P.seed,
+            val_fraction=P.val_fraction,
+        )
+        best = search.best_setting(search_results, P.training.model_dump(), P.search.fixed)
+        timed("exp6_search_s", t)
+
+        t = time.perf_counter()
+        real_tables, real_info = [], {}
+        for coll in P.real_mocap.collections:
+            rc = realmocap.load_collection(
+                paths.INTERIM_DIR,
+                P.real_mocap.source,
+                coll,
+                group_by=P.real_mocap.group_by[coll],
+                rate_hz=P.real_mocap.rate_hz,
+            )
+            tab, info = realmocap.run_collection(
+                rc,
+                n_folds=P.real_mocap.n_folds,
+                seed=P.seed,
+                training=training_kwargs(P.training.model_dump(), progress=show, **P.real_mocap.training),
+            )
+            real_tables.append(tab.assign(collection=coll))
+            real_info[coll] = info
+        real = pd.concat(real_tables, ignore_index=True)
+        timed("exp7_real_mocap_s", t)
 
     timings["total_s"] = time.perf_counter() - t_start
     return CoordinationResult(
@@ -553,7 +712,10 @@ def run(
         default_model=default_model,
         exp1=exp1,
         kept=kept,
-        exp1_subject=exp1_subject,
+        exp1_variant=exp1_variant,
+        exp1_scaling=exp1_scaling,
+        curves=curves,
+        error_floor=floor,
         sensors=sensors,
         by_n=by_n,
         by_p=by_p,

@@ -38,14 +38,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from .convergence import model_convergence, still_improving, summarise_convergence, val_curve
+from .convergence import converged, model_convergence, still_improving, summarise_convergence, val_curve
 from .experiments import MEASURES
 from .summary import activity_tests, adjust_family, compare, level_tests, mean_by, summarise, was_tested
 
 if TYPE_CHECKING:
     from .params import CoordinationParams
 
-__all__ = ["chapter_metrics", "joint_mean", "scope_of", "DISSERTATION_TOST"]
+__all__ = ["chapter_metrics", "floor_metrics", "joint_mean", "scope_of", "DISSERTATION_TOST"]
 
 #: The (activity, joint) of the dissertation's TOST (section 4.2.7, Fig 4.6).
 DISSERTATION_TOST = ("flat", "ankle")
@@ -213,18 +213,45 @@ def convergence_metrics(tables: Mapping[str, tuple[pd.DataFrame | None, tuple[st
     return out
 
 
+def floor_metrics(floor: Mapping[str, Any] | None, rmse: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    """``error_floor_deg`` (within-trial), ``error_floor_unseen_subject_deg`` and ``above_floor_deg`` per activity/joint.
+
+    ``above_floor_deg`` is the model's mean RMSE minus the unseen-subject floor (what training, data or method
+    leave on the table). ``floor`` None (real recordings): ``error_floor_deg`` says there is no known floor.
+
+    Examples
+    --------
+    >>> f = {"by_activity": {"flat": {"knee": {"within_trial_deg": 3.0, "unseen_subject_deg": 3.5}}}}
+    >>> floor_metrics(f, {"flat": {"knee": {"mean": 8.0}}})["above_floor_deg"]
+    {'flat': {'knee': 4.5}}
+    >>> floor_metrics(None, {})["error_floor_deg"]["none"][:9]
+    'real data'
+    """
+    if floor is None:
+        return {"error_floor_deg": {"none": "real data (or no generator floor file): no known error floor"}}
+    within: dict[str, dict[str, float]] = {}
+    unseen: dict[str, dict[str, float]] = {}
+    above: dict[str, dict[str, float]] = {}
+    for act, joints in floor["by_activity"].items():
+        for joint, f in joints.items():
+            within.setdefault(act, {})[joint] = float(f["within_trial_deg"])
+            unseen.setdefault(act, {})[joint] = float(f["unseen_subject_deg"])
+            if act in rmse and joint in rmse[act]:
+                above.setdefault(act, {})[joint] = float(rmse[act][joint]["mean"]) - float(f["unseen_subject_deg"])
+    return {"error_floor_deg": within, "error_floor_unseen_subject_deg": unseen, "above_floor_deg": above}
+
+
 def default_model_metrics(model_meta: Mapping[str, Any]) -> dict[str, Any]:
     """``default_model``: training facts, the validation curve and whether it was still improving."""
-    out = {
-        k: model_meta[k]
-        for k in ("best_epoch", "best_val_rmse_deg", "n_train_windows", "train_seconds", "subjects")
-        if k in model_meta
-    }
+    keys = ("best_epoch", "best_step", "best_val_rmse_deg", "n_train_windows", "train_seconds", "windows_per_s")
+    out = {k: model_meta[k] for k in (*keys, "stopped", "subjects") if k in model_meta}
     history = list(model_meta.get("history") or [])
     out["val_curve"] = val_curve(history)
     out["still_improving"] = still_improving(history)
+    out["converged"] = converged(history)
     if history:
-        out["last_epoch"] = model_convergence(model_meta)["last_epoch"]
+        c = model_convergence(model_meta)
+        out["last_epoch"], out["steps"] = c["last_epoch"], c["steps"]
     return out
 
 
@@ -241,7 +268,7 @@ def chapter_metrics(
     P: CoordinationParams,
     *,
     exp1: pd.DataFrame,
-    exp1_subject: pd.DataFrame | None,
+    exp1_variant: pd.DataFrame | None,
     sensors: pd.DataFrame,
     ablation: pd.DataFrame,
     by_n: pd.DataFrame,
@@ -253,16 +280,34 @@ def chapter_metrics(
     real_info: Mapping[str, Any] | None,
     model_meta: Mapping[str, Any],
     data_source: str,
+    exp1_scaling: pd.DataFrame | None = None,
+    error_floor: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The ``results/ch4/metrics.json`` mapping (keys as the issue and ``analysis/reference`` read them)."""
+    """The ``results/ch4/metrics.json`` mapping (keys as the issue and ``analysis/reference`` read them).
+
+    ``exp1`` is validated as ``P.validation`` says; ``exp1_variant`` (if given) with the other validation set
+    (``validation_variant``); ``exp1_scaling`` holds experiment 1's models evaluated with the other input scaling
+    (``input_scaling_variant``); ``error_floor`` is the generator's floor file (``error_floor_deg``).
+    """
     s1 = summarise(exp1, MEASURES)
     m: dict[str, Any] = {k: s1[k] for k in MEASURES}
     m["data_source"] = data_source
     m["n_repeats"] = int(exp1["repeat"].nunique())
     m["n_test_subjects"] = {str(a): int(g["subject"].nunique()) for a, g in exp1.groupby("activity", sort=False)}
     m["activity_tests"], m["champ_vs_flat"] = activity_metrics(exp1, P.alpha)
-    if exp1_subject is not None and len(exp1_subject):
-        m["validation_subject"] = {k: summarise(exp1_subject, MEASURES)[k] for k in ("rmse_deg", "pcc")}
+    m["validation"] = P.validation
+    m["eval_input_scaling"] = P.eval_input_scaling
+    if exp1_variant is not None and len(exp1_variant):
+        m["validation_variant"] = {
+            "validation": "trial" if P.validation == "subject" else "subject",
+            **{k: summarise(exp1_variant, MEASURES)[k] for k in ("rmse_deg", "pcc")},
+        }
+    if exp1_scaling is not None and len(exp1_scaling):
+        m["input_scaling_variant"] = {
+            "eval_input_scaling": str(exp1_scaling["eval_input_scaling"].iloc[0]),
+            **{k: summarise(exp1_scaling, MEASURES)[k] for k in ("rmse_deg", "pcc")},
+        }
+    m.update(floor_metrics(error_floor, s1["rmse_deg"]))
     m["lower_limb"] = {k: summarise(sensors, MEASURES)[k] for k in ("rmse_deg", "pcc")}
     m["sensor_tost"], m["sensor_tost_by_joint"] = sensor_metrics(sensors, exp1, P)
     m["ablation_no_knee"] = ablation_metrics(exp1, ablation, P.alpha)
@@ -275,7 +320,8 @@ def chapter_metrics(
         m["search"] = {
             "n_settings": int(len(search)),
             "best_val_rmse_deg": float(search["val_rmse_deg"].min()),
-            "settings": search.to_dict("records"),
+            # where each trial ran (``cluster``) is not a result: a cluster run's metrics equal a local run's
+            "settings": search.drop(columns=["cluster"], errors="ignore").to_dict("records"),
         }
     if real is not None:
         m["real_mocap"] = {
@@ -294,7 +340,7 @@ def chapter_metrics(
     m["convergence"] = convergence_metrics(
         {
             "exp1": (exp1, ("repeat",)),
-            "exp1_validation_subject": (exp1_subject, ("repeat",)),
+            "exp1_validation_variant": (exp1_variant, ("repeat",)),
             "exp2": (sensors, ("repeat",)),
             "exp3": _exp3_models(by_n, by_p),
             "exp4": (ablation, ("repeat",)),

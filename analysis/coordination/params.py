@@ -44,6 +44,12 @@ class CoordinationTrainingParams(Section):
         Torch CPU threads (null: torch's default).
     device
         ``cpu``, ``cuda`` or null (CUDA when available).
+    lr_schedule, lr_factor, lr_patience
+        ``constant``, or ``plateau``: the learning rate times ``lr_factor`` after ``lr_patience`` validation
+        evaluations without a new best.
+    stop_when_converged, min_epochs
+        Early stopping on the package's convergence rule (:func:`analysis.coordination.convergence.converged`),
+        not before ``min_epochs``; ``epochs`` is then the most epochs a model may train.
     """
 
     window: int = Field(ge=1, le=120)
@@ -58,6 +64,11 @@ class CoordinationTrainingParams(Section):
     train_stride: int = Field(default=1, ge=1, le=100)
     num_threads: int | None = Field(default=None, ge=1, le=256)
     device: Literal["cpu", "cuda"] | None = None
+    lr_schedule: Literal["constant", "plateau"] = "constant"
+    lr_factor: float = Field(default=0.5, gt=0, le=1)
+    lr_patience: int = Field(default=2, ge=1, le=1000)
+    stop_when_converged: bool = False
+    min_epochs: int = Field(default=1, ge=1, le=10_000)
 
 
 class CoordinationSearchParams(Section):
@@ -147,15 +158,29 @@ class CoordinationParams(Section):
     repeats
         Models per configuration (held-out subjects rotate; the dissertation: 30).
     val_fraction
-        Fraction of a held-out single trial that validates (the rest tests).
-    compare_validation_subject
-        Also run experiment 1 with a separate validation subject per activity and report both.
+        Fraction of a held-out single trial that validates (the rest tests) with ``validation: trial``.
+    validation
+        The reported validation set: ``subject`` (a separate validation subject per activity, as the model
+        would meet a new user) or ``trial`` (the dissertation's: the held-out subject's first ``val_fraction``).
+    compare_validation
+        Also run experiment 1 with the other validation set and report it beside.
     eval_input_scaling
-        Test inputs normalised per trial (``per_trial``, the dissertation) or with the training average.
+        Test inputs normalised per trial (``per_trial``, the dissertation) or with the training average
+        (``training``); experiment 1's models are also evaluated with the other scaling, reported beside.
+    n_jobs
+        Independent trainings (repeats) run at once on this machine (1: one after another); with ``RAY_ADDRESS``
+        set they run as Ray tasks on that cluster instead. Same seeds, same results either way.
+    reference_run
+        A reference run's Chapter 4 metrics (``results/ch4/metrics.json`` of a committed run, path from the project
+        root, e.g. the ``paper`` profile's under ``docs/reference-runs/paper/``), shown beside this run's headline
+        findings; null: none.
+    error_floor
+        The generator's error-floor file (``analysis.synth.floor``; the lowest RMSE any predictor could reach
+        on the synthetic cohort), or null for recordings (real data have no known floor).
     training
         The LSTM's training (:class:`CoordinationTrainingParams`).
     default_model_epochs, default_model_val_fraction
-        The model saved for Chapter 7: epochs, and the last fraction of every trial that validates.
+        The model saved for Chapter 7: the most epochs, and the last fraction of every trial that validates.
     alpha, tost_low_deg, tost_high_deg
         Significance level and TOST bounds (+/-3 deg: the smallest MDC of sagittal ankle kinematics).
     data_subjects
@@ -183,8 +208,12 @@ class CoordinationParams(Section):
     seed: int = Field(ge=0)
     repeats: int = Field(ge=1, le=1000)
     val_fraction: float = Field(default=0.3, gt=0, lt=1)
-    compare_validation_subject: bool = True
+    validation: Literal["subject", "trial"] = "subject"
+    compare_validation: bool = True
     eval_input_scaling: Literal["per_trial", "training"] = "per_trial"
+    n_jobs: int = Field(default=1, ge=1, le=512)
+    error_floor: str | None = None
+    reference_run: str | None = None
     training: CoordinationTrainingParams
     default_model_epochs: int = Field(ge=1, le=10_000)
     default_model_val_fraction: float = Field(default=0.2, gt=0, lt=1)

@@ -28,6 +28,8 @@ from .experiments import Cohort
 __all__ = [
     "FIGURE_NAMES",
     "amount_of_data",
+    "error_floor",
+    "validation_curves",
     "knee_ablation",
     "predictions",
     "real_mocap_rmse",
@@ -45,6 +47,8 @@ FIGURE_NAMES: tuple[str, ...] = (
     "fig4_9_knee_ablation",
     "fig4_5_transition",
     "real_mocap_rmse",
+    "validation_curves",
+    "error_floor",
 )
 
 #: The ankle and the knee (sagittal), as the figures show them.
@@ -162,4 +166,59 @@ def real_mocap_rmse(real: pd.DataFrame):
     rm.plot.bar(ax=ax, color=[PALETTE[3], PALETTE[0]][: rm.shape[1]])
     ax.set_ylabel("RMSE (deg)")
     ax.set_xlabel("")
+    return fig
+
+
+def validation_curves(curves: pd.DataFrame):
+    """Every trained model's validation RMSE against optimiser steps, one panel per experiment.
+
+    ``curves``: :meth:`analysis.coordination.curves.CurveLog.frame` (experiment 3's levels share one panel).
+    Each model's best evaluation is marked.
+    """
+    panel = curves["experiment"].str.replace(r"^exp3_.*", "exp3", regex=True)
+    names = list(dict.fromkeys(panel))
+    ncols = min(3, max(1, len(names)))
+    nrows = int(np.ceil(len(names) / ncols))
+    fig, axes = new_figure(nrows, ncols, aspect=0.28 * nrows + 0.05, squeeze=False)
+    for ax, name in zip(axes.flat, names, strict=False):
+        sub = curves[panel == name]
+        for k, ((_, _), g) in enumerate(sub.groupby(["experiment", "model"], sort=False)):
+            color = PALETTE[k % len(PALETTE)]
+            ax.plot(g["step"], g["val_rmse_deg"], color=color, lw=1.0, alpha=0.85)
+            b = g.loc[g["val_rmse_deg"].idxmin()]
+            ax.plot(b["step"], b["val_rmse_deg"], "o", color=color, ms=3)
+        ax.set_title(name, fontsize=8)
+        ax.set_xlabel("optimiser steps", fontsize=7)
+        ax.set_ylabel("validation RMSE (deg)", fontsize=7)
+    for ax in list(axes.flat)[len(names) :]:
+        ax.set_visible(False)
+    return fig
+
+
+def error_floor(table: pd.DataFrame, reference: Mapping[tuple[str, str], float] | None = None):
+    """The model's RMSE (mean, SD over repeats) beside the generator's two error floors, per activity and joint.
+
+    ``table``: :func:`analysis.coordination.report.floor_table`. ``reference``: optional values drawn as
+    hollow diamonds (e.g. the dissertation's, keyed by (activity, joint)).
+    """
+    fig, ax = new_figure(aspect=0.45)
+    labels = [f"{a}\n{j}" for a, j in table.index]
+    x = np.arange(len(table))
+    ax.bar(
+        x - 0.27,
+        table["model_rmse_deg"],
+        0.27,
+        yerr=table["model_rmse_sd"].fillna(0),
+        color=PALETTE[0],
+        capsize=3,
+        label="model (this run)",
+    )
+    ax.bar(x, table["floor_unseen_subject_deg"], 0.27, color=PALETTE[3], label="floor, unseen subject")
+    ax.bar(x + 0.27, table["floor_within_trial_deg"], 0.27, color=PALETTE[2], label="floor, within trial")
+    if reference:
+        ref = [reference.get(k, np.nan) for k in table.index]
+        ax.plot(x - 0.27, ref, "D", mfc="none", mec="k", ms=6, label="dissertation")
+    ax.set_xticks(x, labels)
+    ax.set_ylabel("RMSE (deg)")
+    ax.legend(fontsize=7)
     return fig

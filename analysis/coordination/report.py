@@ -6,12 +6,13 @@ Results reach the notebook's prose only through these functions, which read ``re
 
 Examples
 --------
->>> m = {"default_model": {"val_curve": [{"epoch": 5, "val_rmse_deg": 6.0}, {"epoch": 10, "val_rmse_deg": 5.0}],
-...                        "best_epoch": 10, "last_epoch": 10, "still_improving": True},
-...      "convergence": {"exp1": {"n_models": 3, "n_still_improving": 2, "n_undetermined": 0,
+>>> m = {"default_model": {"val_curve": [{"epoch": 5, "step": 50, "val_rmse_deg": 6.0},
+...                                      {"epoch": 10, "step": 100, "val_rmse_deg": 5.0}],
+...                        "best_epoch": 10, "last_epoch": 10, "converged": False, "stopped": "max_epochs"},
+...      "convergence": {"exp1": {"n_models": 3, "n_converged": 1, "n_still_improving": 2, "n_undetermined": 0,
 ...                               "best_epoch_is_last": 3}}}
->>> print(convergence_markdown(m))  # doctest: +ELLIPSIS
-The default model was evaluated on its validation data 2 times ... best validation RMSE was still improving ...
+>>> print(convergence_markdown(m).splitlines()[0])  # doctest: +ELLIPSIS
+The default model was evaluated on its validation data 2 times ... it had not converged...
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ __all__ = [
     "TEST_FIELDS",
     "convergence_markdown",
     "convergence_table",
+    "floor_markdown",
+    "floor_table",
     "data_trend_markdown",
     "run_design_markdown",
     "sensor_tost_markdown",
@@ -64,7 +67,7 @@ TEST_FIELDS: tuple[str, ...] = (
 #: The convergence entries, in the chapter's order, with what they are.
 EXPERIMENTS: dict[str, str] = {
     "exp1": "experiment 1 (by activity)",
-    "exp1_validation_subject": "experiment 1 with a separate validation subject",
+    "exp1_validation_variant": "experiment 1 with the other validation set",
     "exp2": "experiment 2 (lower-limb inputs)",
     "exp3": "experiment 3 (amount of data)",
     "exp4": "experiment 4 (knee among the inputs)",
@@ -195,39 +198,88 @@ def data_trend_markdown(m: Mapping[str, Any]) -> str:
 
 
 def convergence_markdown(m: Mapping[str, Any]) -> str:
-    """What the validation histories show (``default_model.val_curve``/``still_improving`` and ``convergence``)."""
+    """What the validation curves show (``default_model`` and ``convergence.<experiment>``)."""
     d = m.get("default_model", {})
     curve = d.get("val_curve", [])
     parts = []
     if curve:
-        state = {True: "was still improving", False: "was no longer improving", None: "cannot be judged"}[
-            d.get("still_improving")
+        state = {True: "it had converged", False: "it had not converged", None: "convergence cannot be judged"}[
+            d.get("converged")
         ]
+        why = {"converged": "training stopped on that rule", "max_epochs": "training stopped at its epoch cap"}.get(
+            str(d.get("stopped")), "training ran its epochs"
+        )
         parts.append(
             f"The default model was evaluated on its validation data {_n(len(curve), 'time')} (epochs "
-            f"{curve[0]['epoch']} to {curve[-1]['epoch']}); its best evaluation was at epoch {d.get('best_epoch')}, "
-            f"and its best validation RMSE {state} by the rule used here ({CRITERION})."
+            f"{curve[0]['epoch']} to {curve[-1]['epoch']}, {curve[-1].get('step', curve[-1]['epoch'])} optimiser "
+            f"steps); its best evaluation was at epoch {d.get('best_epoch')}. By the rule used here ({CRITERION}) "
+            f"{state}; {why}."
         )
     else:
         parts.append("The default model has no validation history.")
     conv = m.get("convergence", {})
     rows = []
+    total = done = 0
     for key, what in EXPERIMENTS.items():
         c = conv.get(key)
         if not c:
             continue
+        total, done = total + c["n_models"], done + c.get("n_converged", 0)
         und = f", {c['n_undetermined']} too short to judge" if c.get("n_undetermined") else ""
         rows.append(
-            f"- {what}: {c['n_still_improving']} of {c['n_models']} models still improving{und}; "
-            f"{c['best_epoch_is_last']} with their best validation at the last evaluation"
+            f"- {what}: {c.get('n_converged', 0)} of {c['n_models']} models converged "
+            f"({c['n_still_improving']} still improving{und})"
         )
     if rows:
-        parts.append("Over the repeated models:\n\n" + "\n".join(rows))
-    parts.append(
-        "A model still improving at its last evaluation would likely have gained from more epochs; how many "
-        "are is what these counts show, not a verdict on the training budget."
-    )
+        parts.append(f"Over the repeated models, {done} of {total} converged:\n\n" + "\n".join(rows))
     return "\n\n".join(parts)
+
+
+def floor_table(m: Mapping[str, Any], order: Iterable[str]) -> pd.DataFrame:
+    """Per activity and joint: the model's RMSE (mean and SD over repeats) beside the two error floors.
+
+    Examples
+    --------
+    >>> m = {"rmse_deg": {"flat": {"knee": {"mean": 8.0, "std": 1.0}}},
+    ...      "error_floor_deg": {"flat": {"knee": 3.0}}, "error_floor_unseen_subject_deg": {"flat": {"knee": 3.5}}}
+    >>> floor_table(m, ["flat"]).iloc[0].tolist()
+    [8.0, 1.0, 3.0, 3.5, 4.5]
+    """
+    rows = []
+    floor, unseen = m.get("error_floor_deg", {}), m.get("error_floor_unseen_subject_deg", {})
+    for act in order:
+        for joint, r in m.get("rmse_deg", {}).get(act, {}).items():
+            if act not in floor or joint not in floor[act]:
+                continue
+            rows.append(
+                {
+                    "activity": act,
+                    "joint": joint,
+                    "model_rmse_deg": r["mean"],
+                    "model_rmse_sd": r["std"],
+                    "floor_within_trial_deg": floor[act][joint],
+                    "floor_unseen_subject_deg": unseen[act][joint],
+                    "above_floor_deg": r["mean"] - unseen[act][joint],
+                }
+            )
+    return pd.DataFrame(rows).set_index(["activity", "joint"]) if rows else pd.DataFrame()
+
+
+def floor_markdown(m: Mapping[str, Any]) -> str:
+    """The model's error against the generator's floor, in words (or that real data have none)."""
+    floor = m.get("error_floor_deg", {})
+    if "none" in floor:
+        return f"No error floor: {floor['none']}."
+    above = m.get("above_floor_deg", {})
+    if not above:
+        return "No activity has both a model error and a floor."
+    items = [(a, j, v) for a, js in above.items() for j, v in js.items()]
+    lo, hi = min(items, key=lambda x: x[2]), max(items, key=lambda x: x[2])
+    return (
+        f"The model's RMSE lies between {lo[2]:.2f} deg ({lo[0]} {lo[1]}) and {hi[2]:.2f} deg ({hi[0]} {hi[1]}) "
+        "above the unseen-subject floor: that part is not noise the data impose on every predictor but what "
+        "the training, the amount of data or the method leave."
+    )
 
 
 def run_design_markdown(P: CoordinationParams, m: Mapping[str, Any]) -> str:
@@ -235,11 +287,24 @@ def run_design_markdown(P: CoordinationParams, m: Mapping[str, Any]) -> str:
     n_sub = m.get("n_test_subjects", {})
     subj = ", ".join(f"{a} {n}" for a, n in n_sub.items())
     T = P.training
+    if T.stop_when_converged:
+        budget = (
+            f"training until converged (at least {_n(T.min_epochs, 'epoch')}, at most {_n(T.epochs, 'epoch')}; "
+            f"the default model at most {_n(P.default_model_epochs, 'epoch')})"
+        )
+    else:
+        budget = f"{_n(T.epochs, 'epoch')} (the default model: {_n(P.default_model_epochs, 'epoch')})"
+    schedule = (
+        f", the learning rate multiplied by {T.lr_factor:g} after {_n(T.lr_patience, 'evaluation')} without a new best"
+        if T.lr_schedule == "plateau"
+        else ""
+    )
     return (
         f"This run: {_n(m.get('n_repeats'), 'repeat')} per configuration, which held out {subj} distinct subjects "
-        f"(the tests' n: repeats are averaged per held-out subject first); {_n(T.epochs, 'epoch')} with "
-        f"validation every {_n(T.eval_every, 'epoch')}, batches of {T.batch_size} windows, a stride of "
-        f"{T.train_stride} between training windows (the default model: {_n(P.default_model_epochs, 'epoch')}). "
-        "With so few subjects the tests have little "
-        "power: 'not significant' and 'not shown equivalent' mostly reflect n."
+        f"(the tests' n: repeats are averaged per held-out subject first); validation on a "
+        f"{'separate subject' if P.validation == 'subject' else 'trial of the held-out subject'}; {budget}, "
+        f"validation every {_n(T.eval_every, 'epoch')}, batches of {T.batch_size} windows at learning rate "
+        f"{T.learning_rate:g}{schedule}, a stride of {T.train_stride} between training windows. "
+        "With few subjects the tests have little power: 'not significant' and 'not shown equivalent' mostly "
+        "reflect n."
     )

@@ -49,7 +49,7 @@ from .values import ReferenceValue, ReferenceValuesError
 #: The data file, inside the package.
 DIFFERENCES_FILE: Path = Path(__file__).with_name("known_differences.yaml")
 
-Profile = Literal["smoke", "default", "full"]
+Profile = Literal["smoke", "default", "paper", "full"]
 
 
 class Evidence(BaseModel):

@@ -114,7 +114,9 @@ def _chapter_params(**extra):
         repeats=2,
         seed=1,
         val_fraction=0.3,
+        validation="trial",
         eval_input_scaling="per_trial",
+        n_jobs=1,
         progress=False,
         training=types.SimpleNamespace(model_dump=lambda: TRAIN),
         tost_low_deg=-3.0,
@@ -140,7 +142,7 @@ def test_chapter_metrics_have_the_contract_keys(cohort):
     m = chapter.chapter_metrics(
         P,
         exp1=exp1,
-        exp1_subject=None,
+        exp1_variant=None,
         sensors=sensors,
         ablation=ablation,
         by_n=by_n,
@@ -214,6 +216,8 @@ def test_data_experiment_is_skipped_with_a_single_stairs_subject():
         repeats=1,
         seed=0,
         val_fraction=0.3,
+        validation="trial",
+        n_jobs=1,
         eval_input_scaling="per_trial",
         progress=False,
         training=types.SimpleNamespace(model_dump=lambda: TRAIN),
@@ -232,6 +236,7 @@ def test_coordination_result_reports_what_run_computed(cohort):
     from analysis.chapters import ChapterResult
     from analysis.coordination import CoordinationResult
     from analysis.coordination.experiments import fit_default_model
+    from analysis.coordination.curves import CurveLog
     from analysis.coordination.plots import FIGURE_NAMES
 
     P = _chapter_params(
@@ -241,8 +246,9 @@ def test_coordination_result_reports_what_run_computed(cohort):
         transition_window_s=1.0,
         search=types.SimpleNamespace(grid_parameter="window", space={"window": [4]}),
     )
-    exp1, kept = chapter.experiment_activity(cohort, P, keep_predictions=True)
-    by_n, by_p = chapter.experiment_data(cohort, P)
+    curves = CurveLog()
+    exp1, kept = chapter.experiment_activity(cohort, P, keep_predictions=True, on_model=curves.recorder("exp1"))
+    by_n, by_p = chapter.experiment_data(cohort, P, on_model=curves.recorder)
     real = exp1.assign(collection="bandai-namco-1")
     res = CoordinationResult(
         params=P,
@@ -251,7 +257,10 @@ def test_coordination_result_reports_what_run_computed(cohort):
         default_model=fit_default_model(cohort, training=TRAIN, seed=1),
         exp1=exp1,
         kept=kept,
-        exp1_subject=None,
+        exp1_variant=None,
+        exp1_scaling=None,
+        curves=curves,
+        error_floor=None,
         sensors=chapter.experiment_sensors(cohort, P),
         by_n=by_n,
         by_p=by_p,
@@ -272,7 +281,10 @@ def test_coordination_result_reports_what_run_computed(cohort):
     )
     assert m["real_mocap"]["bandai-namco-1"]["n_trials"] == 9 and m["search"]["n_settings"] == 1
     figs = res.figures()
-    assert set(figs) == set(FIGURE_NAMES) - {"fig4_5_transition"}
+    assert set(figs) == set(FIGURE_NAMES) - {"fig4_5_transition", "error_floor"}  # no floor: no floor figure
+    # the tiny cohort trains on up to 2 stairs subjects: levels 1 and 2 subjects at 100 %, and 2 at 50 %
+    assert set(res.curves.frame()["experiment"]) == {"exp1", "exp3_n1_p100", "exp3_n2_p50", "exp3_n2_p100"}
+    assert m["error_floor_deg"] == {"none": "real data (or no generator floor file): no known error floor"}
     assert figs["fig4_4_rmse_by_activity"] is figs["fig4_4_rmse_by_activity"]  # built once
     assert all(len(figs[name].axes) >= 1 for name in figs)
     t = np.arange(-60, 60) / 60

@@ -56,6 +56,8 @@ def results(repeats=7, seed=0, shift=None, joints=("knee", "ankle"), subjects=SU
 
 
 def params(**kw):
+    kw.setdefault("validation", "trial")
+    kw.setdefault("eval_input_scaling", "per_trial")
     return types.SimpleNamespace(
         alpha=0.05, tost_low_deg=-3.0, tost_high_deg=3.0, data_subjects=[1, 2, 3], data_percent=[50.0, 100.0], **kw
     )
@@ -171,32 +173,50 @@ def test_ablation_family():
     assert out["champ"]["test"]["n"] == 3 and out["champ"]["delta_rmse_deg"] == pytest.approx(1.0, abs=0.05)
 
 
+def _curve(values, step=100):
+    return [{"epoch": i + 1, "step": step * (i + 1), "val_rmse_deg": v} for i, v in enumerate(values)]
+
+
 @pytest.mark.parametrize(
-    "history, expected",
+    "values, expected",
     [
-        ([[5, 10.0], [10, 9.0], [15, 8.0], [20, 7.0], [25, 6.0]], True),
-        ([[5, 10.0], [10, 6.0], [15, 6.1], [20, 6.0], [25, 5.95]], False),
-        ([[5, 6.0], [10, 5.9]], False),  # 1.7 % < 2 %
-        ([[5, 6.0], [10, 5.85]], True),
-        ([[5, 6.0]], None),
+        ([10.0 - 0.2 * i for i in range(15)], False),  # steady descent: the tail is > 2 % better
+        ([10.0] * 3 + [6.0] * 12, True),  # plateau
+        ([6.0] * 12 + [5.9] * 3, True),  # tail 1.7 % better: < 2 %, converged
+        ([6.0] * 12 + [5.85] * 3, False),  # tail 2.5 % better
+        ([6.0, 5.0, 4.0, 3.0], None),  # tail of one evaluation: no evidence either way
+        ([6.0], None),
         ([], None),
     ],
 )
-def test_still_improving(history, expected):
-    assert convergence.still_improving(history) is expected
+def test_converged_rule(values, expected):
+    assert convergence.converged(_curve(values)) is expected
+    assert convergence.still_improving(_curve(values)) is (None if expected is None else not expected)
 
 
-def test_still_improving_tail_is_the_last_fifth():
-    # 15 evaluations: the tail is the last 3 (not 4 from a float rounding of 0.2 * 15)
-    h = [[i, 10.0 - 0.001 * i] for i in range(1, 12)] + [[12, 5.0], [13, 9.0], [14, 9.0], [15, 9.0]]
-    assert convergence.still_improving(h) is False
+def test_convergence_tail_is_measured_in_steps_not_evaluations():
+    # evaluations after 80 % of the steps form the tail: with uneven spacing the tail holds 3 late evaluations
+    h = [{"epoch": 1, "step": 10, "val_rmse_deg": 9.0}, {"epoch": 2, "step": 50, "val_rmse_deg": 6.0}]
+    h += [{"epoch": e, "step": s, "val_rmse_deg": 5.0} for e, s in [(3, 85), (4, 90), (5, 100)]]
+    assert convergence.converged(h) is False  # 6.0 -> 5.0 within the last 20 % of the steps
+    h[1]["step"] = 80
+    assert convergence.converged(h) is False
+    h[1]["val_rmse_deg"] = 5.05
+    assert convergence.converged(h) is True  # 1 % better in the tail
+
+
+def test_old_pair_histories_read_epochs_as_steps():
+    assert convergence.val_curve([[5, 4.5]]) == [{"epoch": 5, "step": 5, "val_rmse_deg": 4.5}]
+    assert convergence.converged([[e, 5.0] for e in range(1, 16)]) is True
 
 
 def test_default_model_and_experiment_convergence():
     meta = {"history": [[5, 7.0], [10, 6.0], [15, 5.0]], "best_epoch": 15, "best_val_rmse_deg": 5.0}
     d = metrics.default_model_metrics(meta)
-    assert d["val_curve"] == [{"epoch": e, "val_rmse_deg": v} for e, v in meta["history"]]
-    assert d["still_improving"] is True and d["last_epoch"] == 15
+    assert d["val_curve"] == [{"epoch": e, "step": e, "val_rmse_deg": v} for e, v in meta["history"]]
+    assert d["still_improving"] is None and d["converged"] is None and d["last_epoch"] == 15  # too short to judge
+    long = {"history": [[e, 5.0] for e in range(1, 16)], "best_epoch": 1}
+    assert metrics.default_model_metrics(long)["converged"] is True
     assert metrics.default_model_metrics({"best_epoch": 1})["val_curve"] == []
     t = results(repeats=6)
     c = metrics.convergence_metrics({"exp1": (t, ("repeat",)), "none": (None, ("repeat",))})
@@ -216,7 +236,7 @@ def _chapter(exp1, **kw):
     return metrics.chapter_metrics(
         P,
         exp1=exp1,
-        exp1_subject=None,
+        exp1_variant=None,
         sensors=exp1.assign(rmse_deg=exp1.rmse_deg + 0.1 * np.sin(np.arange(len(exp1)))),
         ablation=exp1[exp1.joint == "ankle"].assign(rmse_deg=lambda d: d.rmse_deg - 0.5 + 0.1 * np.cos(d.index)),
         by_n=pd.DataFrame(),
@@ -241,7 +261,7 @@ def test_chapter_metrics_with_one_subject_per_activity_skip_every_test_with_a_re
     assert all(set(v["test"]) == {"skipped"} for v in m["ablation_no_knee"].values())
     assert all("skipped" in r for j in m["activity_tests"]["rmse_deg"].values() for r in j)
     assert set(m["data_subjects_trend"]) == {"skipped"}
-    assert m["default_model"]["still_improving"] is True and m["convergence"]["exp1"]["n_models"] == 2
+    assert m["default_model"]["converged"] is None and m["convergence"]["exp1"]["n_models"] == 2  # too short to judge
 
 
 def test_every_test_in_the_metrics_states_its_unit_and_n():
@@ -285,7 +305,8 @@ def test_prose_comes_from_the_metrics():
     assert f"{r['mean_diff']:.2f} deg" in text and "flat ground, ankle" in text and "8 extension TOSTs" in text
     conv = report.convergence_markdown(m)
     assert "2 times" in conv and "2 of 7 models" not in conv and "undertrain" not in conv.lower()
-    assert f"{m['convergence']['exp1']['n_still_improving']} of 7 models still improving" in conv
+    c = m["convergence"]["exp1"]
+    assert f"{c['n_converged']} of 7 models converged ({c['n_still_improving']} still improving)" in conv
     trend = {
         "p": 0.0004,
         "p_holm": 0.0008,
@@ -298,11 +319,19 @@ def test_prose_comes_from_the_metrics():
     }
     assert "1.25 deg lower" in report.data_trend_markdown({"data_subjects_trend": trend})
     assert "not tested" in report.data_trend_markdown({"data_subjects_trend": {"skipped": "why"}})
+    T = dict(epochs=10, eval_every=5, batch_size=512, train_stride=4, learning_rate=0.003, lr_schedule="constant")
     P = types.SimpleNamespace(
-        training=types.SimpleNamespace(epochs=10, eval_every=5, batch_size=512, train_stride=4), default_model_epochs=20
+        training=types.SimpleNamespace(stop_when_converged=False, **T), default_model_epochs=20, validation="trial"
     )
     design = report.run_design_markdown(P, m)
-    assert "7 repeats" in design and "flat 4" in design and "champ 3" in design
+    assert "7 repeats" in design and "flat 4" in design and "champ 3" in design and "10 epochs" in design
+    P.training = types.SimpleNamespace(
+        **{**T, "lr_schedule": "plateau"}, stop_when_converged=True, min_epochs=4, lr_factor=0.5, lr_patience=2
+    )
+    P.validation = "subject"
+    design = report.run_design_markdown(P, m)
+    assert "until converged (at least 4 epochs, at most 10 epochs" in design and "separate subject" in design
+    assert "multiplied by 0.5 after 2 evaluations" in design
 
 
 def test_level_tests_keep_their_keys():
