@@ -121,3 +121,15 @@ def test_reference_run_loading(tmp_path):
         "profile": "paper",
         "data_source": "synthetic cohort",
     }
+
+
+def test_dvc_declares_the_curves_folder_as_plots_with_fields_the_files_have():
+    import yaml
+
+    from analysis import paths
+    from analysis.coordination.curves import CURVE_COLUMNS
+
+    stage = yaml.safe_load((paths.PROJECT_ROOT / "dvc.yaml").read_text())["stages"]["coordination"]
+    (plot,) = [p for p in stage["plots"] if "results/ch4/val_curves" in p]
+    spec = plot["results/ch4/val_curves"]
+    assert spec["cache"] is False and {spec["x"], spec["y"]} <= set(CURVE_COLUMNS)

@@ -342,3 +342,23 @@ def test_the_notebook_only_calls_run_and_narrates():
     for built_here in ("metrics[", "chapter_metrics", "experiment_", "load_reference_values", "dissertation optimum"):
         assert built_here not in code, built_here
     assert all(c.get("execution_count") is None and not c.get("outputs") for c in nb.cells if c.cell_type == "code")
+
+
+def test_data_levels_sent_at_once_equal_one_run_per_level(cohort):
+    """Experiment 3 maps every (level, repeat) at once: each level equals its own run_repeats call."""
+    P = _chapter_params()
+    by_n, by_p = chapter.experiment_data(cohort, P)
+    for n, pct, table in [(1, 100.0, by_n[by_n.n_subjects == 1]), (2, 50.0, by_p[by_p.percent == 50.0])]:
+        alone, _ = run_repeats(
+            cohort,
+            repeats=P.repeats,
+            training=TRAIN,
+            groups=("stairs",),
+            n_subjects=None if n >= 2 else n,  # the tiny cohort trains on at most 2 stairs subjects
+            percent=pct,
+            seed=P.seed,
+            validation=P.validation,
+            val_fraction=P.val_fraction,
+        )
+        got = table.drop(columns=["train_subjects", "train_percent", "n_subjects", "percent"], errors="ignore")
+        pd.testing.assert_frame_equal(got.reset_index(drop=True), alone.reset_index(drop=True))
