@@ -281,6 +281,7 @@ stages:
       - data/interim/synthetic_coordination_hd
       - data/interim/public_mocap
       - data/raw/synthetic/coordination/error_floor.json
+      - docs/reference-runs/paper/results/ch4/metrics.json
       - analysis/__init__.py
       - analysis/allocator.py
       - analysis/atomic.py
@@ -581,6 +582,7 @@ stages:
       - results/ch6/provenance.json
       - results/ch7/metrics.json
       - results/ch7/provenance.json
+      - docs/reference-runs/paper/results
     params:
       - profile
       - summary

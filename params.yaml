@@ -521,7 +521,8 @@ realtime:
 summary:
   # The known differences from the dissertation are claims about the data, with a cause and evidence each:
   # analysis/reference/known_differences.yaml (checked by `python -m analysis.summary check`).
-  reference_results: null       # optional: a reference run's results/ folder, drawn beside this run
+  reference_results: docs/reference-runs/paper/results   # a reference run's results/ folder, drawn beside
+                                # this run (the committed paper-profile run; null: none)
   require_all_chapters: false   # the weekly workflow passes --require-all instead
   hide_code: false              # render chapter notebooks with their code
   thumb_width_px: 360

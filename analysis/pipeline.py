@@ -130,6 +130,10 @@ class StageSpec:
 
 # --- the tables: data deps, extra outputs and comments of the chapter stages --------------------------------------
 
+#: The committed reference run (the ``paper`` profile's Chapter 4 results; ``python -m analysis.summary.reference_run``):
+#: the Chapter 4 notebook shows its findings beside this run's, the report draws its values in the forest plot.
+REFERENCE_RUN_RESULTS = "docs/reference-runs/paper/results"
+
 #: Chapter slug -> data the stage reads (besides its notebook).
 CHAPTER_DATA_DEPS: dict[str, tuple[str, ...]] = {
     # the data overview reads every ingested source, and the head-camera videos (raw video is not ingested)
@@ -140,6 +144,7 @@ CHAPTER_DATA_DEPS: dict[str, tuple[str, ...]] = {
         "data/interim/synthetic_coordination_hd",
         "data/interim/public_mocap",
         "data/raw/synthetic/coordination/error_floor.json",
+        f"{REFERENCE_RUN_RESULTS}/ch4/metrics.json",
     ),
     "modes": ("data/interim/synthetic_terrain", "data/interim/public_mocap"),
     "vision": (
@@ -220,7 +225,7 @@ def _summary_inputs() -> tuple[str, ...]:
         if c.number is not None:
             out.append(f"results/{c.results_key}/metrics.json")
         out.append(f"results/{c.results_key}/provenance.json")
-    return tuple(out)
+    return (*out, REFERENCE_RUN_RESULTS)
 
 
 def stage_specs() -> list[StageSpec]:

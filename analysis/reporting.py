@@ -57,7 +57,7 @@ def git_revision(root: Path = PROJECT_ROOT) -> str | None:
             capture_output=True,
             text=True,
             check=True,
-            timeout=10,
+            timeout=60,  # git checks every tracked file for --dirty: seconds on a loaded 2-core machine
         ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None

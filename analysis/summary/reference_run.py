@@ -73,8 +73,12 @@ def record(
     results_dir: str | Path | None = None,
     stage_seconds: Mapping[str, float] | None = None,
     note: str = "",
+    git_revision: str | None = None,
 ) -> Path:
     """Copy the chapters' results into ``out/results/`` and write ``out/run.json``; returns its path.
+
+    ``git_revision``: the revision the run used (``git describe --always --dirty`` in its checkout); default:
+    the one its chapters' provenance recorded.
 
     Raises ``FileNotFoundError`` naming the chapter whose ``metrics.json`` is missing (nothing is copied then).
     """
@@ -109,8 +113,10 @@ def record(
             "git_revision": prov.get("git_revision"),
             "timings_s": data.get("metrics", {}).get("timings_s"),
         }
+    revisions = {v["git_revision"] for v in chapter_info.values() if v["git_revision"]}
     run = {
         "what": "a reference run: this run's chapter results, copied; not recomputed by the pipeline",
+        "git_revision": git_revision or (sorted(revisions)[0] if len(revisions) == 1 else None),
         "profile": sorted(p for p in profiles if p) if len(profiles) > 1 else next(iter(profiles)),
         "chapters": chapter_info,
         "machine": machine(),
@@ -127,13 +133,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--results", default=None, help="the run's results/ folder (default: this workspace's)")
     ap.add_argument("--stage-seconds", nargs="*", default=[], help="STAGE=SECONDS measured around dvc repro")
     ap.add_argument("--note", default="")
+    ap.add_argument("--git-revision", default=None, help="the revision the run used (default: its provenance's)")
     args = ap.parse_args(argv)
     try:
         stages = {k: float(v) for k, v in (x.split("=", 1) for x in args.stage_seconds)}
     except ValueError:
         ap.error("--stage-seconds takes STAGE=SECONDS")
     try:
-        path = record(args.out, args.chapters, results_dir=args.results, stage_seconds=stages, note=args.note)
+        path = record(
+            args.out,
+            args.chapters,
+            results_dir=args.results,
+            stage_seconds=stages,
+            note=args.note,
+            git_revision=args.git_revision,
+        )
     except FileNotFoundError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -26,6 +26,13 @@ def test_record_copies_results_and_writes_the_provenance(tmp_path):
     path = reference_run.record(out, ["ch4"], results_dir=src, stage_seconds={"coordination": 3600.0}, note="n")
     run = json.loads(path.read_text())
     assert run["profile"] == "paper" and run["stage_seconds"] == {"coordination": 3600.0}
+    assert run["git_revision"] == "abc123"  # from the chapters' provenance unless given
+    assert (
+        json.loads(reference_run.record(out, ["ch4"], results_dir=src, git_revision="def456").read_text())[
+            "git_revision"
+        ]
+        == "def456"
+    )
     assert run["chapters"]["ch4"] == {
         "profile": "paper",
         "data_source": "synthetic cohort",
