@@ -65,44 +65,54 @@ differences:
   # ------------------------------------------------------------------ Chapter 4
   - id: ch4.rmse_flat_knee_deg
     profiles: [default]
-    observed: [7.46, 9.12]
+    observed: [9.19, 11.23]
     cause: &ch4_knee_cause >-
-      The default profile stops the repeated experiments' training while validation RMSE is still falling (a
-      fixed, small number of epochs on a subset of windows, for the 2-core budget), and the synthetic right knee
-      carries timing and gain jitter of its own that the other joints cannot reveal, so part of its error is a
-      floor no predictor can go below. How much of the gap each explains is not yet measured.
+      Not an early stop: every model converged (training stops on the convergence rule, the validation curves
+      flatten). Not the data's floor either: the generator's error floor of the synthetic knee for a subject never
+      trained on is below the dissertation's values. What is left is generalisation to a new person from few
+      people: the default cohort trains on two subjects per activity (one subject tests, one validates), and the
+      stairs knee error falls steeply with the number of training subjects. The paper reference run, with up to
+      10 training subjects per activity, has a knee error well below this profile's but still above 7 deg, so the
+      number of subjects explains part of the gap; whether the dissertation's numbers of subjects close the rest
+      is not shown (the test inputs' per-trial normalisation is one candidate: the training scalers give a lower
+      knee error on flat ground and CHAMP).
     evidence: &ch4_knee_evidence
-      - {metric: "ch4:convergence.exp1", shows: "how many of the activity experiment's models were still improving when training stopped (the validation curve's last 20 % lowered the best RMSE by at least 2 %)"}
-      - {metric: "ch4:rmse_deg.flat.ankle", shows: "the ankle of the same models agrees with the dissertation: the gap is the knee's"}
-      - {issue: 18, shows: "models trained to convergence on the CPU budget, and the error floor of the synthetic knee per activity (error_floor_deg)"}
+      - {metric: "ch4:convergence.exp1", shows: "every model of the activity experiment converged by the rule (n_converged = n_models)"}
+      - {metric: "ch4:error_floor_unseen_subject_deg", shows: "the generator's floor per activity and joint: the lowest RMSE any predictor from the other joints could reach on a new subject"}
+      - {metric: "ch4:above_floor_deg", shows: "how far the model's RMSE lies above that floor"}
+      - {metric: "ch4:data_subjects", shows: "the stairs error (knee and ankle) falling with 1, 2 and 4 training subjects"}
+      - {metric: "ch4:input_scaling_variant.rmse_deg", shows: "the same models evaluated with the training scalers"}
+      - {figure: "ch4/error_floor.png", shows: "the model's RMSE beside both floors and the dissertation's values"}
+      - {notebook: "notebooks/04_coordinated_movement.ipynb", shows: "the headline findings on this run beside the paper reference run (up to 10 training subjects per activity)"}
+      - {todo: "the dissertation's numbers of training subjects (the full profile's 44 stairs subjects) on a GPU or a Ray cluster, to show whether the knee reaches 7 deg with enough people", shows: "whether the number of training subjects explains the whole gap"}
   - id: ch4.rmse_stairs_knee_deg
     profiles: [default]
-    observed: [11.81, 14.44]
+    observed: [13.36, 16.32]
     cause: *ch4_knee_cause
     evidence: *ch4_knee_evidence
   - id: ch4.rmse_champ_knee_deg
     profiles: [default]
-    observed: [9.62, 11.75]
+    observed: [9.64, 11.78]
     cause: *ch4_knee_cause
     evidence: *ch4_knee_evidence
   - id: ch4.rmse_within_7deg
     profiles: [default]
-    observed: [11.81, 14.44]
+    observed: [13.36, 16.32]
     cause: *ch4_knee_cause
     evidence: *ch4_knee_evidence
   - id: ch4.percent_rom_flat_knee
     profiles: [default]
-    observed: [10.5, 12.9]
+    observed: [12.74, 15.58]
     cause: *ch4_knee_cause
     evidence: *ch4_knee_evidence
   - id: ch4.percent_rom_stairs_knee
     profiles: [default]
-    observed: [10.96, 13.4]
+    observed: [12.02, 14.7]
     cause: *ch4_knee_cause
     evidence: *ch4_knee_evidence
   - id: ch4.percent_rom_flat_ankle
     profiles: [default]
-    observed: [14.1, 17.3]
+    observed: [17.31, 21.15]
     cause: &ankle_rom_cause >-
       The error is divided by the range of motion, and the synthetic walking and stair ankle is built from
       published gait data with a smaller range than the dissertation's recordings (a calibrated input, not a
@@ -113,26 +123,23 @@ differences:
       - {metric: "ch4:rmse_deg.flat.ankle", shows: "the ankle RMS error, which agrees (finding ch4.rmse_flat_ankle_deg)"}
   - id: ch4.percent_rom_stairs_ankle
     profiles: [default]
-    observed: [9.61, 11.75]
+    observed: [10.98, 13.42]
     cause: *ankle_rom_cause
     evidence: *ankle_rom_evidence
   - id: ch4.champ_highest_percent_rom_error
     profiles: [default]
-    observed: [3, 3]
+    observed: [0, 0]
     cause: >-
       The flat-ground ankle's share of its range is inflated by its calibrated, smaller range of motion (see
-      ch4.percent_rom_flat_ankle), so it exceeds the CHAMP ankle's; the knee ordering holds.
-    evidence: *ankle_rom_evidence
-  - id: ch4.pcc_stairs_ankle
-    profiles: [default]
-    observed: [0.93, 0.98]
-    cause: >-
-      Synthetic stair cycles repeat more exactly than a person's (the cohort's stride-to-stride and
-      between-subject variation of the stair ankle is not calibrated to measured variation), so the
-      correlation of any reasonable prediction with the measured ankle is higher.
+      ch4.percent_rom_flat_ankle), and with two training subjects per activity the flat and stairs knee errors
+      are the largest in their ranges (see ch4.rmse_flat_knee_deg), so CHAMP's share is no longer the highest for
+      either joint. Which activity generalises worst from few subjects is not measured per activity: experiment 3
+      varies the number of subjects on stairs only.
     evidence:
-      - {metric: "ch5:feature_spread", shows: "the cohort's between- and within-subject spread of knee-cycle features (for comparison with measured spread)"}
-      - {issue: 20, shows: "between-subject variation calibrated to measured standard deviations (cohort version 2)"}
+      - {metric: "ch4:percent_rom_error", shows: "the RMSE as % of the range of motion per activity and joint"}
+      - {metric: "ch4:rom_deg.flat.ankle", shows: "the synthetic flat-ground ankle's range (calibrated input)"}
+      - {metric: "ch4:data_subjects", shows: "the stairs error against the number of training subjects"}
+      - {todo: "the error against the number of training subjects for every activity, not stairs only", shows: "whether the ordering of the activities follows the number of training subjects"}
   - id: ch4.champ_rmse_higher_than_flat
     profiles: [default]
     observed: [0.28, 1.0]
@@ -143,46 +150,52 @@ differences:
     evidence:
       - {metric: "ch4:champ_vs_flat.rmse_deg.knee", shows: "the CHAMP-minus-flat knee difference, its Holm-adjusted p and the group sizes (n_a, n_b)"}
       - {metric: "ch4:n_test_subjects", shows: "the held-out subjects per activity on this profile"}
+  - id: ch4.lower_limb_equivalent_flat
+    profiles: [default]
+    observed: [0.0, 1.0]
+    cause: &ch4_sensor_cause >-
+      With two training subjects per activity the full-body model, with three times the inputs, generalises worse
+      to a new person than the lower-limb model (the lower limb's flat-ground ankle error is lower, not higher),
+      and three held-out subjects give a 90 % confidence interval wider than the +/-3 deg bound. On the paper
+      reference run (up to 10 training subjects, five held-out subjects) the same test is equivalent, with an
+      interval well inside the bound.
+    evidence: &ch4_sensor_evidence
+      - {metric: "ch4:sensor_tost_by_joint.flat.ankle", shows: "the lower-limb minus full-body ankle difference on flat ground, its 90 % CI, both one-sided p and n"}
+      - {metric: "ch4:convergence.exp2", shows: "every lower-limb model converged"}
+      - {metric: "ch4:n_test_subjects", shows: "the held-out subjects per activity on this profile"}
+      - {notebook: "notebooks/04_coordinated_movement.ipynb", shows: "the same test on the paper reference run, equivalent, beside this run's"}
   - id: ch4.sensor_change_below_half_degree
     profiles: [default]
-    observed: [0.87, 1.06]
-    cause: *ch4_knee_cause
+    observed: [0.56, 0.68]
+    cause: *ch4_sensor_cause
     evidence:
-      - {metric: "ch4:lower_limb.rmse_deg", shows: "the lower-limb models' RMS error per activity and joint: the change is the knee's (the flat ankle changes by a fraction of a degree and is equivalent by the dissertation's TOST)"}
-      - {metric: "ch4:convergence.exp2", shows: "the sensor experiment's models were still improving when training stopped"}
-      - {issue: 18, shows: "the comparison with models trained to convergence"}
+      - {metric: "ch4:sensor_tost", shows: "the lower-limb minus full-body difference per activity (mean of knee and ankle): negative where the lower limb is better"}
+      - {metric: "ch4:convergence.exp2", shows: "every lower-limb model converged"}
+      - {notebook: "notebooks/04_coordinated_movement.ipynb", shows: "the paper reference run, where the change is below half a degree"}
   - id: ch4.more_subjects_better
     profiles: [default]
-    observed: [0.0087, 0.035]
+    observed: [0.0048, 0.0059]
     cause: >-
       The unit of analysis is the held-out subject: with 3 held-out stairs subjects a paired test has 2 degrees
       of freedom and p < 0.001 would need |t| > 31.6; the mean error falls with more training subjects, and
-      significantly at the 5 % level after Holm adjustment.
+      significantly at the 5 % level after Holm adjustment (on the paper reference run too, with 5 held-out
+      subjects, where p < 0.001 would still need |t| > 8.6).
     evidence:
       - {metric: "ch4:data_subjects_trend", shows: "the paired test of most against fewest training subjects: mean difference, t, dof, raw and Holm p, n"}
-  - id: ch4.half_data_same
-    profiles: [default]
-    observed: [3.23, 3.95]
-    cause: >-
-      The half-data models see half the training windows for the same number of epochs, and every model of
-      this experiment was still improving when training stopped, so halving the data halves the optimiser
-      steps of a model that had not converged.
-    evidence:
-      - {metric: "ch4:convergence.exp3", shows: "how many of the data-amount experiment's models were still improving when training stopped"}
-      - {issue: 18, shows: "the comparison with models trained to convergence (a fixed number of optimiser steps, or early stopping)"}
+      - {notebook: "notebooks/04_coordinated_movement.ipynb", shows: "the same test on the paper reference run"}
   - id: ch4.knee_ablation_matters_most_for_champ
     profiles: [default]
     observed: [0, 0]
     cause: >-
       The synthetic ankle is predicted from the other joints almost as well without the knee in every activity:
       the generator drives all joints of a limb from one gait phase, so the knee adds little information about the
-      ankle that the hip and the other leg do not carry.
+      ankle that the hip and the other leg do not carry (on the paper reference run too).
     evidence:
       - {metric: "ch4:ablation_no_knee", shows: "the increase of the ankle error without the knee per activity, and its paired test"}
       - {issue: 20, shows: "a cohort whose joints carry independent, measured variation"}
   - id: ch4.benchtop_predicted_knee_rmse_deg
     profiles: [default]
-    observed: [12.2, 14.9]
+    observed: [10.1, 12.34]
     cause: >-
       The row reads the Chapter 4 default model, trained on every activity; the dissertation's bench-top network
       was trained on flat-ground walking only, to match the treadmill walking. The same architecture trained on
@@ -203,7 +216,7 @@ differences:
       - {figure: "ch7/stiffness_vs_response.png", shows: "error and lag against stiffness, the default stiffness marked"}
   - id: ch4.benchtop_lag_s
     profiles: [default]
-    observed: [0.13, 0.159]
+    observed: [0.112, 0.137]
     cause: &lag_cause >-
       The leg's lag behind the subject's knee is the prediction's own lag on live input (the live variant's
       assumed two-frame latency plus the network) plus the assumed plant's tracking lag, which falls with the
@@ -313,6 +326,6 @@ differences:
       - {todo: "the spectrum of the prediction error, and a plant with the real OSL's measured dynamics", shows: "whether the real leg's filtering of fast prediction error explains the dissertation's ordering"}
   - id: ch7.lag_s
     profiles: [default]
-    observed: [0.13, 0.159]
+    observed: [0.112, 0.137]
     cause: *lag_cause
     evidence: *lag_evidence
