@@ -34,9 +34,7 @@ _GROUP_FIELDS = ("within_trial_deg", "unseen_subject_deg", "subject_style_deg", 
 
 
 def read_error_floor(path: str | os.PathLike) -> dict:
-    """Read and check an error-floor file; :class:`~analysis.io.errors.DataFormatError` names what is wrong.
-
-    """
+    """Read and check an error-floor file; :class:`~analysis.io.errors.DataFormatError` names what is wrong."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:

@@ -253,4 +253,3 @@ def build_error_floor(rows: Iterable[Mapping[str, Any] | None], excluded: Iterab
 def write_error_floor(floor: Mapping[str, Any], path: str | os.PathLike) -> Path:
     """Write ``floor`` (:func:`build_error_floor`) atomically as key-sorted JSON; byte-deterministic."""
     return write_json_atomic(path, dict(floor))
-

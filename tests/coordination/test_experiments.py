@@ -235,8 +235,8 @@ def test_coordination_result_reports_what_run_computed(cohort):
     matplotlib.use("Agg")
     from analysis.chapters import ChapterResult
     from analysis.coordination import CoordinationResult
-    from analysis.coordination.experiments import fit_default_model
     from analysis.coordination.curves import CurveLog
+    from analysis.coordination.experiments import fit_default_model
     from analysis.coordination.plots import FIGURE_NAMES
 
     P = _chapter_params(
