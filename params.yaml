@@ -535,6 +535,8 @@ summary:
   nondeterministic:
     ch4.timings_s: wall-clock time of each experiment of the stage (machine load)
     ch4.default_model.train_seconds: wall-clock training time of the default model (machine load)
+    ch4.default_model.windows_per_s: training throughput of the default model (machine load)
+    ch4.default_model.val_curve.*.wall_s: wall-clock seconds at each evaluation of the default model (machine load)
     ch4.search.settings.*.seconds: wall-clock time of each search setting (machine load)
     ch5.timings_s: wall-clock time of each step of the stage (machine load)
     ch5.dtw.*.distance_s: wall-clock time of the distance computation (DTW cost comparison)

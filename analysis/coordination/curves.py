@@ -6,8 +6,9 @@ collects them by experiment and model (``on_model`` callbacks of
 :func:`~analysis.coordination.experiments.run_repeats`), :meth:`CurveLog.frame` is the long table the notebook
 plots, and :meth:`CurveLog.write` writes one CSV per model into ``results/ch4/val_curves/`` - the folder
 ``dvc.yaml`` declares as plots (x: ``step``, y: ``val_rmse_deg``), so ``dvc plots show`` draws every model's
-curve and ``dvc plots diff`` compares them between runs. Wall seconds differ from run to run; everything else in
-the files is deterministic.
+curve and ``dvc plots diff`` compares them between runs. The files leave out the wall seconds (they differ from
+run to run; the metrics' ``default_model.val_curve`` and :meth:`CurveLog.summary` keep them), so the files are
+byte-identical for the same parameters.
 
 Examples
 --------
@@ -84,7 +85,7 @@ class CurveLog:
         return pd.DataFrame(rows)
 
     def write(self, folder: str | Path) -> list[Path]:
-        """One CSV per model, ``<folder>/<experiment>__<model>.csv`` (files of earlier runs removed first)."""
+        """One CSV per model, ``<folder>/<experiment>__<model>.csv``, without the wall seconds (earlier files removed)."""
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
         for old in folder.glob("*.csv"):
@@ -93,7 +94,9 @@ class CurveLog:
         out = []
         for (e, m), g in frame.groupby(["experiment", "model"], sort=False):
             path = folder / f"{e}__{m}.csv"
-            body = g.drop(columns=["experiment", "model"]).to_csv(index=False, float_format="%.6g", lineterminator="\n")
+            body = g.drop(columns=["experiment", "model", "wall_s"]).to_csv(
+                index=False, float_format="%.6g", lineterminator="\n"
+            )
             write_text_atomic(path, body)
             out.append(path)
         return out

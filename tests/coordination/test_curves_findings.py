@@ -35,7 +35,7 @@ def test_curve_log_records_writes_one_csv_per_model_and_clears_old_files(tmp_pat
         sorted(f.name for f in tmp_path.iterdir()) == ["exp1__r0.csv", "exp2__r1.csv"] == sorted(f.name for f in files)
     )
     back = pd.read_csv(tmp_path / "exp1__r0.csv")
-    assert list(back.columns) == ["epoch", "step", "wall_s", "val_rmse_deg", "lr"]
+    assert list(back.columns) == ["epoch", "step", "val_rmse_deg", "lr"]  # no wall seconds: byte-deterministic
     assert back["step"].tolist() == [10, 20] and back["val_rmse_deg"].tolist() == [9.0, 8.0]
     summ = log.summary().set_index("experiment")
     assert summ.loc["exp2", "converged"] is True and summ.loc["exp1", "converged"] is None
