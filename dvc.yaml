@@ -382,7 +382,8 @@ stages:
           cache: false
 
   # Chapter 6: terrain classifier on head-camera frames trained on Chapter 5's cycle labels.
-  # Frozen features are cached (content-keyed) in data/processed/vision_features, not a stage output.
+  # Decoded frames and frozen features are cached (content-keyed) in data/processed/vision_frames and
+  # data/processed/vision_features, not stage outputs.
   vision:
     cmd: >-
       mkdir -p reports &&
@@ -430,7 +431,20 @@ stages:
       - analysis/reference/values.py
       - analysis/reporting.py
       - analysis/stats.py
-      - analysis/vision
+      - analysis/vision/__init__.py
+      - analysis/vision/arms.py
+      - analysis/vision/backbones.py
+      - analysis/vision/chapter.py
+      - analysis/vision/endtoend.py
+      - analysis/vision/evaluate.py
+      - analysis/vision/frames.py
+      - analysis/vision/labels.py
+      - analysis/vision/params.py
+      - analysis/vision/plots.py
+      - analysis/vision/report.py
+      - analysis/vision/resnet.py
+      - analysis/vision/study.py
+      - analysis/vision/train.py
       - environment.lock
       - torch.lock
     params:
@@ -445,6 +459,11 @@ stages:
     metrics:
       - results/ch6/metrics.json:
           cache: false
+    plots:
+      - results/ch6/learning_curves:
+          cache: false
+          x: epoch
+          y: val_balanced_accuracy
 
   # Chapter 7: the real-time controller (analysis.realtime) on the unseen treadmill subject; runs Chapter 4's
   # default model (falls back to a model it trains itself, and says so, when that file is absent).

@@ -79,7 +79,7 @@ synth:
   by_profile:
     smoke:
       coordination: {n_corridor: 2, n_stairs: 2, n_champ: 2, trial_minutes: [0.5, 0.6], treadmill_minutes: 0.5}
-      terrain: {n_subjects: 3, trial_minutes: [0.8, 1.0], formats: [lab, mvnx], reserve_generalisation_subject: true,
+      terrain: {n_subjects: 4, trial_minutes: [0.8, 1.0], formats: [lab, mvnx], reserve_generalisation_subject: true,
                 video_fps: 5.0, video_width: 160, video_height: 120}
       course: {n_subjects: 1, n_trials: 1, laps: 1}
     paper:                       # Chapter 4's design: up to 10 training subjects per activity (+ 1 test, 1 validation)
@@ -400,41 +400,65 @@ vision:
   transition_window_s: 3.0     # 6.2.4: "about 3 seconds of data prior to transitions" are transition data
   test_subject: auto           # auto: second-to-last terrain subject (Chapter 5's rule)
   new_building_subject: auto   # auto: the last one, filmed in the building never seen in training
+  validation_subject: auto     # auto: the last of Chapter 5's training subjects; learning rates, curves and stopping only
   backbone: auto               # auto: resnet18 if resnet18_weights is given, else the offline EfficientNet-Lite0
   resnet18_weights: null       # torchvision resnet18-f37072fd.pth (ImageNet), if you have it; never downloaded
-  image_size: 96               # the dissertation: 224 (full profile); 96 px keeps the 2-core CPU within budget
-  batch_size: 64
-  bn_calibration_frames: 512   # random-init arm: batch-norm statistics from these training frames (else activations vanish)
-  head_epochs: 40              # linear head on cached frozen features (Adam): converges in a few seconds
+  image_size: 64               # the dissertation: 224 (full profile); frames decoded and resized once, cached
+  batch_size: 128              # frames per forward pass when predicting
+  # Both end-to-end arms (pretrained fine-tuned, random init from scratch): the same frames, epochs, stopping
+  # rule, augmentation, batch size and seeds; only the learning rate is the arm's own (chosen on the
+  # validation subject: python -m analysis.vision.sweep, docs/reference-runs/vision-lr-sweep/).
+  max_epochs: 30
+  min_epochs: 10
+  stop_when_converged: true    # stop once the validation curve has converged (the convergence count's rule)
+  frames_per_epoch: 512        # training frames drawn per epoch (seeded, without replacement)
+  train_batch_size: 32
+  pretrained_learning_rate: 0.001   # the sweep's choice (docs/reference-runs/vision-lr-sweep/sweep.json)
+  scratch_learning_rate: 0.003      # the sweep's choice
+  weight_decay: 0.0001
+  augment: true                # left-right flips, brightness/contrast x (1 +- jitter); assumption, not from 6.2.4
+  jitter: 0.2
+  bn_momentum: 0.1             # both end-to-end arms; PyTorch's default (the wheel's TF-style 0.01 lags ~100s of steps)
+  channels_last: true          # faster convolutions on the CPU (make bench)
+  validation_frames: 400       # validation subject's steady-state frames scored per epoch (evenly spread)
+  head_epochs: 40              # frozen_features arm: linear head on cached frozen features (Adam)
   head_learning_rate: 0.001
   head_batch_size: 256
   head_weight_decay: 0.0001
   balance_classes: true        # inverse-frequency loss weights: flat ground is 80 %+ of the frames (6.4)
-  finetune_epochs: 0           # 6.2.4 "optionally unfreeze and fine-tune at a low learning rate": off on the CPU
-  finetune_learning_rate: 0.0001  # low, so the pretrained body is not perturbed drastically
-  scratch_learning_rate: 0.01  # random-init arm's rate when finetune_epochs > 0 (its whole body is then trained);
-                               # with finetune_epochs: 0 (CPU profiles) its random body stays frozen, only the head trains
-  finetune_batch_size: 32
-  n_seeds: 3                   # pretrained vs random init, paired by seed
+  n_seeds: 5                   # the arms paired by seed (>= 3; 5 fit the 12-minute CPU budget)
   seed: 20240606
   filter_frames: 3             # causal majority over 3 frames (0.6 s at 5 Hz) before a switch counts
   max_lead_s: 6.0              # a vision switch up to 6 s before the kinematic change counts (Table 6.2 max 4.5 s)
   max_lag_s: 3.0               # ... or up to 3 s after it (then a negative lead); otherwise missed
   alpha: 0.05
   num_threads: 2
+  cache_frames: true           # decoded, resized frames cached in data/processed/vision_frames (keyed by content)
   cache_features: true         # frozen features cached in data/processed/vision_features (keyed by content)
   example_frames: 3
   progress: false
   by_profile:
     smoke:
-      image_size: 48
+      image_size: 32
       n_seeds: 2
-      head_epochs: 30
+      head_epochs: 15
+      max_epochs: 4
+      min_epochs: 2
+      frames_per_epoch: 128
+      validation_frames: 100
+    paper:                     # larger input and longer training (python benchmarks/bench_vision.py --profiles: time)
+      image_size: 128
+      max_epochs: 40
+      frames_per_epoch: 1024
+      validation_frames: 600
     full:
       image_size: 224          # the dissertation's ResNet-18 input
       n_seeds: 10
       head_epochs: 100
-      finetune_epochs: 5
+      max_epochs: 60
+      min_epochs: 15
+      frames_per_epoch: 2048
+      validation_frames: 1000
 # <<< vision
 
 # >>> realtime

@@ -168,6 +168,7 @@ CHAPTER_EXTRA_OUTS: dict[str, tuple[str, ...]] = {
 #: Chapter slug -> its DVC plots: (folder or file, x field, y field); ``dvc plots show`` / ``dvc plots diff``.
 CHAPTER_PLOTS: dict[str, tuple[tuple[str, str, str], ...]] = {
     "coordination": (("results/ch4/val_curves", "step", "val_rmse_deg"),),
+    "vision": (("results/ch6/learning_curves", "epoch", "val_balanced_accuracy"),),
 }
 
 #: Stage name -> the comment written above it.
@@ -180,7 +181,8 @@ COMMENTS: dict[str, str] = {
     "modes": "Chapter 5: unsupervised labelling of locomotion modes; hands the cycle labels and mode patterns to "
     "Chapter 6.",
     "vision": "Chapter 6: terrain classifier on head-camera frames trained on Chapter 5's cycle labels.\n"
-    "Frozen features are cached (content-keyed) in data/processed/vision_features, not a stage output.",
+    "Decoded frames and frozen features are cached (content-keyed) in data/processed/vision_frames and\n"
+    "data/processed/vision_features, not stage outputs.",
     "realtime": "Chapter 7: the real-time controller (analysis.realtime) on the unseen treadmill subject; runs "
     "Chapter 4's\ndefault model (falls back to a model it trains itself, and says so, when that file is absent).",
     "summary": "The reviewer's report, always last: the dissertation's values (analysis/reference) beside every\n"

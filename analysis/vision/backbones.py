@@ -52,7 +52,6 @@ __all__ = [
     "efficientnet_lite0_weights_path",
     "extract_features",
     "preprocess",
-    "recalibrate_batchnorm",
     "resolve_architecture",
 ]
 
@@ -169,6 +168,7 @@ def build_backbone(
             weights = f"ImageNet (torchvision resnet18 file {Path(resnet18_weights).name})"
         else:
             weights = f"random initialisation (seed {seed})"
+        net.fc = nn.Identity()  # the ImageNet classifier: not on the feature path, never trained
         return Backbone(architecture, pretrained, weights, _ResNetFeatures(net), RESNET_FEATURE_DIM)
     if architecture == "efficientnet_lite0":
         from efficientnet_lite_pytorch import EfficientNet
@@ -182,6 +182,7 @@ def build_backbone(
         else:
             weights = f"random initialisation (seed {seed})"
         net.set_swish(memory_efficient=False)  # plain autograd (the custom function is not needed on CPU)
+        net._fc = nn.Identity()  # the 1000-class ImageNet classifier: not on the feature path, never trained
         return Backbone(architecture, pretrained, weights, _EfficientNetFeatures(net), EFFICIENTNET_FEATURE_DIM)
     raise ValueError(f"unknown architecture {architecture!r}; expected one of {ARCHITECTURES}")
 
@@ -190,18 +191,24 @@ def preprocess(frames: np.ndarray | torch.Tensor, image_size: int) -> torch.Tens
     """``(N, H, W, 3)`` uint8 RGB frames -> ``(N, 3, S, S)`` float images, resized and ImageNet-normalised.
 
     The whole frame is resized (bilinear, antialiased) to ``image_size`` squared,
-    so nothing at the edges (a stair at the bottom of the view) is cropped away.
+    so nothing at the edges (a stair at the bottom of the view) is cropped away;
+    frames that already have that size are only normalised.
 
     Examples
     --------
     >>> preprocess(np.full((1, 120, 160, 3), 255, np.uint8), 32).shape
     torch.Size([1, 3, 32, 32])
     """
-    x = torch.as_tensor(np.asarray(frames) if not isinstance(frames, torch.Tensor) else frames)
+    if not isinstance(frames, torch.Tensor):
+        frames = np.asarray(frames)
+        if not frames.flags.writeable:  # a slice of the memory-mapped frame cache
+            frames = np.array(frames)
+    x = torch.as_tensor(frames)
     if x.ndim != 4 or x.shape[-1] != 3:
         raise ValueError(f"expected (N, H, W, 3) RGB frames, got shape {tuple(x.shape)}")
     x = x.permute(0, 3, 1, 2).float().div_(255.0)
-    x = F.interpolate(x, size=(image_size, image_size), mode="bilinear", align_corners=False, antialias=True)
+    if x.shape[-2:] != (image_size, image_size):  # frames from the frame cache already have the size
+        x = F.interpolate(x, size=(image_size, image_size), mode="bilinear", align_corners=False, antialias=True)
     mean = torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1)
     std = torch.tensor(IMAGENET_STD).view(1, 3, 1, 1)
     return (x - mean) / std
@@ -248,47 +255,3 @@ def extract_features(
     if not out:
         return np.zeros((0, backbone.feature_dim), np.float32)
     return np.concatenate(out).astype(np.float32, copy=False)
-
-
-@torch.no_grad()
-def recalibrate_batchnorm(
-    backbone: Backbone,
-    frames: np.ndarray | Iterable[np.ndarray],
-    *,
-    image_size: int,
-    batch_size: int = 64,
-    device: str | torch.device | None = None,
-) -> Backbone:
-    """Set every batch-norm layer's running statistics to the averages over ``frames`` (weights unchanged).
-
-    A randomly initialised network has running statistics 0 and 1, which in
-    evaluation mode let the activations of a deep network vanish (EfficientNet-
-    Lite0's pooled features come out near 1e-11). One pass in training mode with
-    a cumulative average (``momentum=None``) gives the statistics the network
-    would have after training started; the random-initialisation arm calls this
-    on its *training* frames only, before extracting frozen features.
-
-    Examples
-    --------
-    >>> bb = build_backbone("resnet18", pretrained=False, seed=0)
-    >>> _ = recalibrate_batchnorm(bb, np.full((4, 32, 32, 3), 100, np.uint8), image_size=32)
-    >>> float(bb.module.net.bn1.running_var.mean()) != 1.0
-    True
-    """
-    device = torch.device(device or ("cuda" if torch.cuda.is_available() else "cpu"))
-    module = backbone.module.to(device)
-    norms = [m for m in module.modules() if isinstance(m, nn.modules.batchnorm._BatchNorm)]
-    saved = [m.momentum for m in norms]
-    for m in norms:
-        m.reset_running_stats()
-        m.momentum = None
-    module.train()
-    try:
-        for batch in _batches(frames, batch_size):
-            if len(batch) > 1:
-                module(preprocess(batch, image_size).to(device))
-    finally:
-        for m, mom in zip(norms, saved, strict=True):
-            m.momentum = mom
-        module.eval()
-    return backbone

@@ -7,7 +7,9 @@ under ``vision.video_root``, builds the frame table
 arms (:func:`~analysis.vision.study.train_and_evaluate`) and returns a
 :class:`VisionResult`: :meth:`~VisionResult.metrics` is
 ``results/ch6/metrics.json``'s mapping, :meth:`~VisionResult.figures` the
-chapter's figures. Nothing is written but the content-keyed feature cache.
+chapter's figures, :meth:`~VisionResult.write_learning_curves` the validation
+curves DVC plots. Nothing else is written but the content-keyed frame and
+feature caches.
 """
 
 from __future__ import annotations
@@ -22,9 +24,12 @@ import numpy as np
 import pandas as pd
 
 from .. import chapters, paths
+from ..atomic import write_text_atomic
 from ..io.interim import InterimDataset
 from ..modes.labels import read_cycle_labels
 from . import plots
+from .arms import ARM_LABELS
+from .endtoend import CONVERGENCE_CRITERION
 from .evaluate import lead_kinds
 from .labels import MANUAL
 from .study import (
@@ -46,7 +51,7 @@ if TYPE_CHECKING:
 
     from .params import VisionParams
 
-__all__ = ["FIGURE_NAMES", "VisionResult", "run"]
+__all__ = ["FIGURE_NAMES", "VisionResult", "load_frame_table", "run"]
 
 #: The chapter's figures, as named under ``figures/ch6/``.
 FIGURE_NAMES: tuple[str, ...] = (
@@ -56,6 +61,7 @@ FIGURE_NAMES: tuple[str, ...] = (
     "predicted_vs_actual_modes",
     "lead_time_per_transition",
     "example_frames",
+    "learning_curves",
 )
 
 
@@ -66,7 +72,7 @@ class VisionResult(ArmResults, chapters.ChapterResult):
     Attributes
     ----------
     classes, architecture, weights, roles, per_seed, predictions, lead_tables, summaries, stats, frames, \
-n_train_frames, label_agreement
+n_train_frames, n_val_frames, label_agreement, curves
         As in :class:`~analysis.vision.study.ArmResults`.
     data_source
         The terrain cohort's data source (``analysis.io.constants.DATA_SOURCES``).
@@ -166,16 +172,58 @@ n_train_frames, label_agreement
             "subject_roles": self.roles,
             "n_frames": {r: int((self.frames[ROLE] == r).sum()) for r in ROLES},
             "n_train_frames": self.n_train_frames,
+            "n_val_frames": self.n_val_frames,
+            "arms": dict(ARM_LABELS),
+            "convergence": self.convergence(),
+            "best_val_balanced_accuracy": mean("best_val_balanced_accuracy"),
             "cycle_label_agreement_train": self.label_agreement,
             "data_source": self.data_source,
         }
+
+    def convergence(self) -> dict[str, dict[str, Any]]:
+        """Per arm: ``n_runs`` (seeds), ``n_converged``, ``n_still_improving``, ``n_undetermined`` (curve too short
+        for the rule), ``epochs_trained`` and ``best_epoch`` per seed, and the ``criterion``
+        (:func:`~analysis.vision.endtoend.curve_converged`)."""
+        out = {}
+        for m in MODELS:
+            g = self.per_seed[self.per_seed["model"] == m]
+            flags = [v for v in g["converged"] if isinstance(v, (bool, np.bool_))]
+            out[m] = {
+                "n_runs": int(len(g)),
+                "n_converged": int(sum(flags)),
+                "n_still_improving": int(len(flags) - sum(flags)),
+                "n_undetermined": int(len(g) - len(flags)),
+                "epochs_trained": [int(v) for v in g["epochs_trained"]],
+                "best_epoch": [int(v) for v in g["best_epoch"]],
+                "criterion": CONVERGENCE_CRITERION,
+            }
+        return out
+
+    def write_learning_curves(self, folder: str | os.PathLike | None = None) -> list[Path]:
+        """One CSV per arm and seed, ``<folder>/<arm>__seed<seed>.csv`` (default ``results/ch6/learning_curves``):
+        the validation curve (``epoch``, ``step``, ``train_loss``, ``val_accuracy``, ``val_balanced_accuracy``,
+        ``lr``), the folder ``dvc.yaml`` declares as plots. Earlier files are removed; no wall times, so the
+        files are byte-identical for the same parameters on the same machine."""
+        folder = (
+            Path(folder) if folder is not None else paths.RESULTS_DIR / self.chapter.results_key / "learning_curves"
+        )
+        folder.mkdir(parents=True, exist_ok=True)
+        for old in folder.glob("*.csv"):
+            old.unlink()
+        out = []
+        for (model, seed), g in self.curves.groupby(["model", "seed"], sort=False):
+            path = folder / f"{model}__seed{int(seed)}.csv"
+            body = g.drop(columns=["model", "seed"]).to_csv(index=False, float_format="%.6g", lineterminator="\n")
+            write_text_atomic(path, body)
+            out.append(path)
+        return out
 
     @property
     def figure_data_source(self) -> str:
         """What every figure names as its data: the data, the backbone and the weights behind it."""
         return (
             f"{self.data_source}; {self.architecture}, pretrained arm: {self.weights['pretrained']}; "
-            "baseline: random init"
+            "baseline: the same network from random initialisation, trained from scratch"
         )
 
     def example_frames(self, n_per_class: int | None = None) -> dict[str, list[tuple[np.ndarray, str, str]]]:
@@ -203,6 +251,7 @@ n_train_frames, label_agreement
             "predicted_vs_actual_modes": lambda: plots.plot_timelines(self),
             "lead_time_per_transition": lambda: plots.plot_lead_times(self),
             "example_frames": lambda: plots.plot_example_frames(self, self.example_frames()),
+            "learning_curves": lambda: plots.plot_learning_curves(self.curves, criterion=CONVERGENCE_CRITERION),
         }
         if name not in builders:
             raise KeyError(f"no figure {name!r}; figures: {list(FIGURE_NAMES)}")
@@ -225,9 +274,10 @@ n_train_frames, label_agreement
         )
 
     def lead_table(self) -> pd.DataFrame:
-        """Table 6.2: every transition of the test subject with both arms' lead times and their kinds
+        """Table 6.2: every transition of the test subject with every arm's lead time and its kind
         (measured, clipped, negative, missed; first seed)."""
         pre, rnd = self.lead_tables["pretrained"], self.lead_tables["random_init"]
+        frozen = self.lead_tables["frozen_features"]
         return pd.DataFrame(
             {
                 "transition": plots.transition_letters(len(pre)),
@@ -238,6 +288,8 @@ n_train_frames, label_agreement
                 "kind, random init": lead_kinds(rnd),
                 "lead, transfer learning (s)": pre["lead_s"].round(2),
                 "kind, transfer learning": lead_kinds(pre),
+                "lead, frozen features (s)": frozen["lead_s"].round(2),
+                "kind, frozen features": lead_kinds(frozen),
                 "window limit (s)": pre["lead_limit_s"].round(2),
             }
         )
@@ -268,8 +320,9 @@ def run(
     video_root
         The head-camera recordings (default ``params.video_root``, relative to :data:`analysis.paths.OUTPUT_ROOT`).
     cache_dir
-        Where frozen features are cached when ``params.cache_features`` (default
-        ``data/processed/vision_features``; the file names are content keys).
+        Where the frozen features (``<cache_dir>/features``, when ``params.cache_features``) and the
+        decoded frames (``<cache_dir>/frames``, when ``params.cache_frames``) are cached (default
+        ``data/processed/vision_features`` and ``data/processed/vision_frames``; the file names are content keys).
     device
         Torch device (default: CPU).
 
@@ -282,13 +335,38 @@ def run(
     """
     P = params
     progress = P.progress if progress is None else progress
+    frames, folders, data_source = load_frame_table(
+        P, progress=progress, interim_root=interim_root, labels_path=labels_path, video_root=video_root
+    )
+    feature_dir = frame_dir = None
+    if P.cache_features:
+        feature_dir = Path(cache_dir) / "features" if cache_dir is not None else paths.PROCESSED_DIR / "vision_features"
+    if P.cache_frames:
+        frame_dir = Path(cache_dir) / "frames" if cache_dir is not None else paths.PROCESSED_DIR / "vision_frames"
+    arms = train_and_evaluate(
+        frames, folders, P, cache_dir=feature_dir, frame_cache_dir=frame_dir, device=device, progress=progress
+    )
+    return VisionResult.from_arms(arms, data_source=data_source, folders=folders, params=P)
+
+
+def load_frame_table(
+    params: VisionParams,
+    *,
+    progress: bool = False,
+    interim_root: str | os.PathLike | None = None,
+    labels_path: str | os.PathLike | None = None,
+    video_root: str | os.PathLike | None = None,
+) -> tuple[pd.DataFrame, dict[str, Path], str]:
+    """The frame table of the parameters' terrain cohort, its recording folders and its data source
+    (the first step of :func:`run`, whose arguments these are; :mod:`analysis.vision.sweep` shares it)."""
+    P = params
     interim_root = Path(interim_root) if interim_root is not None else paths.INTERIM_DIR
     index = InterimDataset(interim_root, sources=[P.source]).index
     data_sources = sorted(index["data_source"].unique())
     if len(data_sources) != 1:
         raise RuntimeError(f"source {P.source} mixes data sources {data_sources}")
     cycle_labels = read_cycle_labels(labels_path if labels_path is not None else paths.GAIT_CYCLE_LABELS_FILE)
-    roles = resolve_roles(index["subject"].astype(str), P.test_subject, P.new_building_subject)
+    roles = resolve_roles(index["subject"].astype(str), P.test_subject, P.new_building_subject, P.validation_subject)
     check_roles_against_labels(roles, cycle_labels)
     frames, folders = build_frame_table(
         index,
@@ -300,7 +378,4 @@ def run(
         transition_window_s=P.transition_window_s,
         progress=progress,
     )
-    if P.cache_features:
-        cache_dir = Path(cache_dir) if cache_dir is not None else paths.PROCESSED_DIR / "vision_features"
-    arms = train_and_evaluate(frames, folders, P, cache_dir=cache_dir, device=device, progress=progress)
-    return VisionResult.from_arms(arms, data_source=str(data_sources[0]), folders=folders, params=P)
+    return frames, folders, str(data_sources[0])

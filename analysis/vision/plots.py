@@ -23,10 +23,16 @@ __all__ = [
     "plot_confusions",
     "plot_example_frames",
     "plot_lead_times",
+    "plot_learning_curves",
     "plot_timelines",
 ]
 
-MODEL_TITLES = {"pretrained": "transfer learning (ImageNet weights)", "random_init": "random initialisation"}
+MODEL_TITLES = {
+    "pretrained": "transfer learning (ImageNet, fine-tuned)",
+    "random_init": "random initialisation (from scratch)",
+    "frozen_features": "frozen ImageNet features (head only)",
+}
+COLOURS = {"pretrained": "#0072B2", "random_init": "#E69F00", "frozen_features": "#009E73"}
 _LEVEL = {c: i for i, c in enumerate(CLASS_NAMES)}
 _PRETTY = {"flat": "flat ground", "stair_ascent": "stair ascent", "stair_descent": "stair descent"}
 
@@ -49,7 +55,7 @@ def _level(labels, classes) -> np.ndarray:
 
 
 def plot_timelines(res: ArmResults):
-    """Fig 6.4: actual (manual) and predicted (filtered) mode over time for the unseen subject, both models.
+    """Fig 6.4: actual (manual) and predicted (filtered) mode over time for the unseen subject, every arm.
 
     Transitions are marked with their letter (as in Table 6.2; ``?``: missed) and an arrow from the kinematic
     change to the vision switch; the lead times themselves are in :func:`plot_lead_times`.
@@ -57,7 +63,7 @@ def plot_timelines(res: ArmResults):
     pred = res.predictions[res.predictions[ROLE] == "test"]
     trial = pred[TRIAL].iloc[0]
     pred = pred[pred[TRIAL] == trial]
-    fig, axes = new_figure(len(MODELS), 1, aspect=0.55, sharex=True)
+    fig, axes = new_figure(len(MODELS), 1, aspect=0.75, sharex=True)
     t = pred[TIME].to_numpy()
     classes = res.classes
     for ax, model in zip(np.atleast_1d(axes), MODELS, strict=True):
@@ -94,8 +100,8 @@ def plot_timelines(res: ArmResults):
 
 
 def plot_confusions(res: ArmResults, *, role: str = "test"):
-    """Row-normalised confusion matrices (percent of each actual class) of both models; counts in brackets."""
-    fig, axes = new_figure(1, len(MODELS), aspect=0.45)
+    """Row-normalised confusion matrices (percent of each actual class) of every arm; counts in brackets."""
+    fig, axes = new_figure(1, len(MODELS), aspect=0.36)
     key = f"{role}_overall"
     for ax, model in zip(np.atleast_1d(axes), MODELS, strict=True):
         conf = res.summaries[model][key]["confusion"]
@@ -147,7 +153,7 @@ def plot_example_frames(res: ArmResults, images: dict[str, list[tuple[np.ndarray
 
 
 def plot_lead_times(res: ArmResults):
-    """Lead time per transition of the unseen subject (first seed), both models side by side.
+    """Lead time per transition of the unseen subject (first seed), the arms side by side.
 
     Missed: a cross at zero; clipped (the lead is the window's limit, not a measurement): a hatched bar.
     The legend's mean is that of the measured leads (:func:`~analysis.vision.evaluate.lead_kinds`).
@@ -156,18 +162,18 @@ def plot_lead_times(res: ArmResults):
     n = max(len(t) for t in tabs.values())
     fig, ax = new_figure(aspect=0.4)
     x = np.arange(n)
-    width = 0.38
-    colours = {"pretrained": "#0072B2", "random_init": "#E69F00"}
+    width = 0.8 / len(MODELS)
+    offset = (len(MODELS) - 1) / 2
     for k, model in enumerate(MODELS):
         tab = tabs[model]
         lead = tab["lead_s"].to_numpy(float)
         kinds = lead_kinds(tab)
         measured = lead[kinds == "measured"]
         bars = ax.bar(
-            x[: len(tab)] + (k - 0.5) * width,
+            x[: len(tab)] + (k - offset) * width,
             np.nan_to_num(lead),
             width,
-            color=colours[model],
+            color=COLOURS[model],
             label=f"{MODEL_TITLES[model]} (mean of measured "
             f"{measured.mean() if measured.size else np.nan:.2f} s; hatched: clipped)",
         )
@@ -176,7 +182,7 @@ def plot_lead_times(res: ArmResults):
                 bar.set_hatch("///")
                 bar.set_edgecolor("0.2")
         miss = tab["missed"].to_numpy(bool)
-        ax.plot(x[: len(tab)][miss] + (k - 0.5) * width, np.zeros(miss.sum()), "x", color="#CC0000", ms=5)
+        ax.plot(x[: len(tab)][miss] + (k - offset) * width, np.zeros(miss.sum()), "x", color="#CC0000", ms=5)
     ref = tabs[MODELS[0]]
     ax.set_xticks(
         x,
@@ -188,7 +194,7 @@ def plot_lead_times(res: ArmResults):
     )
     ax.axhline(0, color="0.3", lw=0.6)
     ax.set_ylabel("lead time (s)\n(+: vision first)")
-    ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
+    ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=1, frameon=False)
     return fig
 
 
@@ -197,30 +203,53 @@ def _short(mode: str) -> str:
 
 
 def plot_accuracy_over_seeds(per_seed: pd.DataFrame):
-    """Overall, steady-state and new-building accuracy of both models, one dot per seed, bar = mean."""
+    """Overall, steady-state and new-building accuracy of every arm, one dot per seed, bar = mean."""
     measures = [
         ("overall_accuracy", "overall\n(test subject)"),
         ("steady_state_accuracy", "steady state\n(test subject)"),
         ("new_building_accuracy", "overall\n(new building)"),
     ]
-    fig, ax = new_figure(aspect=0.4, width_in=4.5)
-    colours = {"pretrained": "#0072B2", "random_init": "#E69F00"}
+    fig, ax = new_figure(aspect=0.45, width_in=5.0)
+    width = 0.8 / len(MODELS)
     for k, model in enumerate(MODELS):
         d = per_seed[per_seed["model"] == model]
         for j, (col, _) in enumerate(measures):
-            xpos = j + (k - 0.5) * 0.38
+            xpos = j + (k - (len(MODELS) - 1) / 2) * width
             ax.bar(
                 xpos,
                 100 * d[col].mean(),
-                0.36,
-                color=colours[model],
+                0.95 * width,
+                color=COLOURS[model],
                 alpha=0.6,
                 label=MODEL_TITLES[model] if j == 0 else None,
             )
-            ax.plot(np.full(len(d), xpos), 100 * d[col], "o", color=colours[model], ms=3)
+            ax.plot(np.full(len(d), xpos), 100 * d[col], "o", color=COLOURS[model], ms=3)
     ax.set_xticks(range(len(measures)), [m[1] for m in measures], fontsize=7)
     ax.set_ylabel("accuracy (%)")
     lo = 100 * float(per_seed[[m[0] for m in measures]].min().min())
     ax.set_ylim(max(0.0, lo - 10), 100)
     ax.legend(fontsize=7, loc="lower left")
+    return fig
+
+
+def plot_learning_curves(curves: pd.DataFrame, *, criterion: str = ""):
+    """Validation balanced accuracy against the epoch, one panel per arm, one line per seed (dot: kept epoch).
+
+    ``curves``: :attr:`~analysis.vision.study.ArmResults.curves` (``model``, ``seed``, ``epoch``,
+    ``val_balanced_accuracy``); the dot marks each run's best epoch, whose weights were kept.
+    """
+    fig, axes = new_figure(1, len(MODELS), aspect=0.3, sharey=True)
+    for ax, model in zip(np.atleast_1d(axes), MODELS, strict=True):
+        part = curves[curves["model"] == model]
+        for seed, run in part.groupby("seed", sort=True):
+            y = 100 * run["val_balanced_accuracy"].to_numpy(float)
+            (line,) = ax.plot(run["epoch"], y, lw=1, color=COLOURS[model], alpha=0.8, label=f"seed {seed}")
+            best = int(np.nanargmax(y))
+            ax.plot(run["epoch"].iloc[best], y[best], "o", ms=3, color=line.get_color())
+        ax.set_title(MODEL_TITLES[model], fontsize=8)
+        ax.set_xlabel("epoch")
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].set_ylabel("validation balanced\naccuracy (%)")
+    if criterion:
+        fig.suptitle(criterion, fontsize=6.5)
     return fig

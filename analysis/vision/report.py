@@ -24,7 +24,11 @@ from .study import COMPARED_MEASURES, MODELS
 
 __all__ = ["ARM_NAMES", "accuracy_lines", "comparison_table", "lead_time_lines", "reading_markdown", "statistics_lines"]
 
-ARM_NAMES = {"pretrained": "transfer learning", "random_init": "random initialisation"}
+ARM_NAMES = {
+    "pretrained": "transfer learning (fine-tuned)",
+    "random_init": "random initialisation (from scratch)",
+    "frozen_features": "frozen ImageNet features",
+}
 _MEASURES = {
     "overall_accuracy": ("overall accuracy", 100.0, "percentage points"),
     "steady_state_accuracy": ("steady-state accuracy", 100.0, "percentage points"),
@@ -144,7 +148,31 @@ def accuracy_lines(metrics: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+def convergence_lines(metrics: Mapping[str, Any]) -> list[str]:
+    """Per arm: how many of its runs converged by the rule, the epochs trained and the best epochs."""
+    lines = []
+    for arm in MODELS:
+        c = metrics.get("convergence", {}).get(arm)
+        if not c:
+            continue
+        best = metrics.get("best_val_balanced_accuracy", {}).get(arm)
+        line = (
+            f"{ARM_NAMES.get(arm, arm)}: {c['n_converged']} of {c['n_runs']} runs converged "
+            f"({c['n_still_improving']} still improving, {c['n_undetermined']} too short to tell); epochs trained "
+            f"{c['epochs_trained']}, weights kept from epochs {c['best_epoch']}"
+        )
+        if _ok(best):
+            line += f"; best validation balanced accuracy {100 * best:.1f} % (mean over seeds)"
+        lines.append(line + ".")
+    return lines
+
+
 def reading_markdown(metrics: Mapping[str, Any], *, alpha: float = 0.05) -> str:
     """All of the above as a Markdown bullet list."""
-    lines = [*accuracy_lines(metrics), *lead_time_lines(metrics), *statistics_lines(metrics, alpha=alpha)]
+    lines = [
+        *accuracy_lines(metrics),
+        *convergence_lines(metrics),
+        *lead_time_lines(metrics),
+        *statistics_lines(metrics, alpha=alpha),
+    ]
     return "\n".join(f"* {x}" for x in lines)

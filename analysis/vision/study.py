@@ -1,31 +1,35 @@
-"""Chapter 6's steps: frame table, cached features, both arms over seeds, evaluation, statistics.
+"""Chapter 6's steps: frame table, cached frames, the three arms over seeds, evaluation, statistics.
 
 :func:`build_frame_table` samples every terrain trial's head-camera video at
 5 Hz on the kinematics clock, tags each frame with its gait cycle's Chapter 5
 label and its manual label, and marks transition frames.
-:func:`train_and_evaluate` trains the pretrained and the random-initialisation
-arm for each seed on the training subjects' steady-state frames only and
-evaluates them on the unseen test subject (manual labels) and on the subject
-filmed in the building never seen in training; :class:`ArmResults` holds what
-it produced. The chapter's entry point, :func:`analysis.vision.chapter.run`,
+:func:`train_and_evaluate` decodes and resizes the frames once
+(:mod:`analysis.vision.frames`), trains the three arms of
+:mod:`analysis.vision.arms` (pretrained fine-tuned end to end, random
+initialisation trained from scratch, frozen pretrained features) for each seed
+on the training subjects' steady-state frames only, with the validation
+subject's frames for the learning curves, and evaluates them on the unseen
+test subject (manual labels) and on the subject filmed in the building never
+seen in training; :class:`ArmResults` holds what it produced. The chapter's entry point, :func:`analysis.vision.chapter.run`,
 chains these steps from the parameters and returns the
 :class:`~analysis.vision.chapter.VisionResult` (metrics and figures).
 
 Subject roles (the Chapter 5 contract): the last terrain subject is the one in
 the held-out building, the one before it is the unseen test subject, the rest
-train (``"auto"``); :func:`resolve_roles` applies the rule and
-:func:`check_roles_against_labels` refuses a labels file whose ``split`` disagrees.
+were Chapter 5's training subjects (``"auto"``); of those the last is the
+*validation* subject here (learning rates, learning curves, early stopping;
+never trained on) and the others train. :func:`resolve_roles` applies the
+rule and :func:`check_roles_against_labels` refuses a labels file whose
+``split`` disagrees.
 
 Examples
 --------
->>> resolve_roles(["T01", "T02", "T03", "T04"])
-{'T01': 'train', 'T02': 'train', 'T03': 'test', 'T04': 'new_building'}
+>>> resolve_roles(["T01", "T02", "T03", "T04", "T05"])
+{'T01': 'train', 'T02': 'train', 'T03': 'validation', 'T04': 'test', 'T05': 'new_building'}
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -37,11 +41,12 @@ import pandas as pd
 import torch
 from tqdm.auto import tqdm
 
-from ..atomic import atomic_path
 from ..io.interim import read_trial_labels, read_trial_parquet
 from ..io.pupil import read_pupil
-from .backbones import build_backbone, extract_features, recalibrate_batchnorm, resolve_architecture
+from .arms import ARMS, ArmData, ArmFit, frozen_features, train_arm
+from .backbones import resolve_architecture
 from .evaluate import accuracy_summary, lead_kinds, lead_times, majority_filter
+from .frames import TRIAL, cached_frames, frame_cache_key
 from .labels import (
     CLASS_NAMES,
     FRAME,
@@ -55,7 +60,6 @@ from .labels import (
     tag_frames_with_cycles,
     transition_mask,
 )
-from .train import fine_tune, fit_head, predict_head, predict_images
 
 if TYPE_CHECKING:
     from .params import VisionParams
@@ -66,57 +70,73 @@ __all__ = [
     "ROLE",
     "TRIAL",
     "ArmResults",
+    "arm_data",
     "build_frame_table",
-    "calibration_rows",
     "check_roles_against_labels",
     "compare_arms",
     "decode_frames",
     "example_rows",
-    "feature_cache_key",
     "resolve_roles",
     "train_and_evaluate",
     "training_mask",
+    "validation_mask",
 ]
 
-#: The two arms, as named in the metrics.
-MODELS: tuple[str, ...] = ("pretrained", "random_init")
+#: The arms, as named in the metrics (:data:`analysis.vision.arms.ARMS`).
+MODELS: tuple[str, ...] = ARMS
 #: Frame-table columns added here.
 ROLE = "role"
-TRIAL = "trial_key"
 MANUAL_TRANSITION = "manual_transition"
-ROLES = ("train", "test", "new_building")
+ROLES = ("train", "validation", "test", "new_building")
 
 
 def resolve_roles(
-    subjects: Sequence[str], test_subject: str = "auto", new_building_subject: str = "auto"
+    subjects: Sequence[str],
+    test_subject: str = "auto",
+    new_building_subject: str = "auto",
+    validation_subject: str = "auto",
 ) -> dict[str, str]:
-    """Subject -> ``train`` | ``test`` | ``new_building`` (``auto``: the rule in the module docstring)."""
+    """Subject -> ``train`` | ``validation`` | ``test`` | ``new_building`` (``auto``: the module docstring's rule)."""
     subs = sorted(dict.fromkeys(str(s) for s in subjects))
-    if len(subs) < 3:
-        raise ValueError(f"the vision study needs >= 3 terrain subjects (train, test, new building), got {subs}")
-    nb = subs[-1] if new_building_subject == "auto" else new_building_subject
-    rest = [s for s in subs if s != nb]
-    test = rest[-1] if test_subject == "auto" else test_subject
-    for name, s in (("new_building_subject", nb), ("test_subject", test)):
+    if len(subs) < 4:
+        raise ValueError(
+            f"the vision study needs >= 4 terrain subjects (train, validation, test, new building), got {subs}"
+        )
+    chosen: dict[str, str] = {}
+    for name, value in (
+        ("new_building_subject", new_building_subject),
+        ("test_subject", test_subject),
+        ("validation_subject", validation_subject),
+    ):
+        rest = [s for s in subs if s not in chosen.values()]
+        s = rest[-1] if value == "auto" else value
         if s not in subs:
             raise ValueError(f"vision.{name} {s!r} is not a terrain subject ({subs})")
-    if test == nb:
-        raise ValueError(f"the test subject and the new-building subject are both {test!r}")
-    return {s: ("new_building" if s == nb else "test" if s == test else "train") for s in subs}
+        if s in chosen.values():
+            other = next(k for k, v in chosen.items() if v == s)
+            raise ValueError(f"vision.{name} and vision.{other} are both {s!r}")
+        chosen[name] = s
+    role_of = {
+        chosen["new_building_subject"]: "new_building",
+        chosen["test_subject"]: "test",
+        chosen["validation_subject"]: "validation",
+    }
+    return {s: role_of.get(s, "train") for s in subs}
 
 
 def check_roles_against_labels(roles: dict[str, str], cycle_labels: pd.DataFrame) -> None:
     """Raise when the labels file's ``split`` of a subject differs from its role here.
 
     A test or new-building subject marked ``train`` in the labels file would
-    mean its cycles shaped the clusters the classifier learns.
+    mean its cycles shaped the clusters the classifier learns. The validation
+    subject is one of Chapter 5's training subjects (``split`` ``train``).
     """
     splits = cycle_labels.groupby("subject")["split"].agg(lambda s: sorted(set(s)))
     for subject, role in roles.items():
         if subject not in splits.index:
             continue
         found = splits[subject]
-        if found != [role]:
+        if found != ["train" if role == "validation" else role]:
             raise ValueError(
                 f"gait-cycle labels: subject {subject!r} has split {found} but the vision study gives it role {role!r}; "
                 "set vision.test_subject / new_building_subject to match the modes stage"
@@ -214,107 +234,23 @@ def decode_frames(frames: pd.DataFrame, folders: dict[str, Path], rate_hz: float
     return out
 
 
-def _file_digest(path: Path) -> str:
-    h = hashlib.sha1()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def feature_cache_key(
-    frames: pd.DataFrame,
-    folders: dict[str, Path],
-    *,
-    weights: str,
-    architecture: str,
-    image_size: int,
-    rate_hz: float,
-    calibration: np.ndarray | None = None,
-) -> str:
-    """Hash of everything frozen features depend on: backbone and weights, image size, rate, videos, frames
-    (and the rows whose batch-norm statistics a random backbone was given)."""
-    videos = {k: _file_digest(Path(f) / "world.mp4") for k, f in sorted(folders.items())}
-    sel = hashlib.sha1(pd.util.hash_pandas_object(frames[[TRIAL, FRAME]], index=False).to_numpy().tobytes()).hexdigest()
-    spec = {
-        "architecture": architecture,
-        "weights": weights,
-        "image_size": int(image_size),
-        "rate_hz": float(rate_hz),
-        "videos": videos,
-        "frames": sel,
-        "version": 2,
-        "calibration": None
-        if calibration is None
-        else hashlib.sha1(np.asarray(calibration, np.int64).tobytes()).hexdigest(),
-    }
-    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:20]
-
-
-def calibration_rows(train: np.ndarray, n_frames: int) -> np.ndarray:
-    """Up to ``n_frames`` training rows, evenly spread (deterministic), for batch-norm recalibration."""
-    rows = np.flatnonzero(train)
-    if rows.size <= n_frames:
-        return rows
-    return rows[np.linspace(0, rows.size - 1, n_frames).round().astype(np.int64)]
-
-
-def _features(
-    backbone,
-    frames,
-    folders,
-    *,
-    image_size,
-    rate_hz,
-    batch_size,
-    cache_dir,
-    progress,
-    device,
-    calibration: np.ndarray | None = None,
-) -> np.ndarray:
-    key = feature_cache_key(
-        frames,
-        folders,
-        weights=backbone.weights,
-        architecture=backbone.architecture,
-        image_size=image_size,
-        rate_hz=rate_hz,
-        calibration=calibration,
-    )
-    path = Path(cache_dir) / f"{backbone.architecture}_{image_size}px_{key}.npy" if cache_dir else None
-    if path is not None and path.is_file():
-        feats = np.load(path, allow_pickle=False)
-        if feats.shape == (len(frames), backbone.feature_dim):
-            return feats
-    if calibration is not None:
-        images = decode_frames(frames.iloc[calibration], folders, rate_hz)
-        recalibrate_batchnorm(backbone, images, image_size=image_size, batch_size=batch_size, device=device)
-    parts = []
-    for k, part in frames.groupby(TRIAL, sort=False):
-        with read_pupil(folders[k], target_rate_hz=rate_hz) as video:
-            parts.append(
-                extract_features(
-                    backbone,
-                    video.frames_at(part[FRAME].tolist()),
-                    image_size=image_size,
-                    batch_size=batch_size,
-                    device=device,
-                    progress=progress,
-                    total=len(part),
-                )
-            )
-    feats = np.concatenate(parts)
-    if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.save(fh, feats, allow_pickle=False)
-    return feats
+def validation_mask(frames: pd.DataFrame, n_frames: int | None = None) -> np.ndarray:
+    """The validation subject's frames scored after every epoch: labelled, steady state, at most ``n_frames``
+    (evenly spread over its trials, deterministic)."""
+    mask = (
+        (frames[ROLE] == "validation") & (frames[MODE].astype(str) != "") & ~frames[TRANSITION].astype(bool)
+    ).to_numpy()
+    rows = np.flatnonzero(mask)
+    if n_frames is not None and rows.size > n_frames:
+        keep = rows[np.linspace(0, rows.size - 1, n_frames).round().astype(np.int64)]
+        mask = np.zeros_like(mask)
+        mask[keep] = True
+    return mask
 
 
 @dataclass
 class ArmResults:
-    """What :func:`train_and_evaluate` produced for both arms over all seeds.
+    """What :func:`train_and_evaluate` produced for the arms (:data:`MODELS`) over all seeds.
 
     Attributes
     ----------
@@ -323,14 +259,15 @@ class ArmResults:
     architecture
         The backbone (``efficientnet_lite0`` or ``resnet18``).
     weights
-        Arm -> its weights in words.
+        Arm -> its weights and training in words.
     roles
-        Subject -> ``train`` | ``test`` | ``new_building``.
+        Subject -> ``train`` | ``validation`` | ``test`` | ``new_building``.
     per_seed
         One row per seed and arm: accuracies; ``lead_time_mean_s`` (mean of the measured leads only,
         :func:`~analysis.vision.evaluate.lead_kinds`; NaN when none), ``lead_time_mean_all_s`` (mean of
         every found lead, clipped and negative ones included), the counts ``n_lead_measured``,
-        ``n_lead_clipped``, ``n_lead_negative``, ``missed_transitions``; spurious switches, transitions.
+        ``n_lead_clipped``, ``n_lead_negative``, ``missed_transitions``; spurious switches, transitions;
+        ``epochs_trained``, ``best_epoch``, ``best_val_balanced_accuracy`` and ``converged`` of its training.
     predictions
         The test and new-building frames with each arm's raw and majority-filtered predictions (first seed).
     lead_tables
@@ -342,9 +279,13 @@ class ArmResults:
     frames
         The frame table (:func:`build_frame_table`).
     n_train_frames
-        Frames the heads trained on (:func:`training_mask`).
+        Frames the arms trained on (:func:`training_mask`).
+    n_val_frames
+        Validation frames scored after every epoch (:func:`validation_mask`).
     label_agreement
         Share of training frames whose cycle label equals their manual label.
+    curves
+        One row per arm, seed and epoch: the validation curve (:class:`~analysis.vision.arms.ArmFit`).
     """
 
     classes: list[str]
@@ -358,7 +299,9 @@ class ArmResults:
     stats: dict[str, dict]
     frames: pd.DataFrame
     n_train_frames: int
+    n_val_frames: int
     label_agreement: float
+    curves: pd.DataFrame
 
 
 def _evaluate(
@@ -392,134 +335,127 @@ def _class_order(modes: Sequence[str]) -> list[str]:
     return [c for c in CLASS_NAMES if c in present] + sorted(present - set(CLASS_NAMES))
 
 
+def arm_data(
+    frames: pd.DataFrame,
+    folders: dict[str, Path],
+    p: VisionParams,
+    *,
+    cache_dir: str | os.PathLike | None = None,
+    progress: bool = False,
+) -> tuple[ArmData, list[str]]:
+    """The frames the arms share (decoded and resized once, :func:`~analysis.vision.frames.cached_frames`) and the classes.
+
+    ``cache_dir`` is the frame cache's folder (None: decode without caching).
+    """
+    train = training_mask(frames)
+    if not train.any():
+        raise ValueError("no steady-state training frames: check the gait-cycle labels and vision.transition_window_s")
+    val = validation_mask(frames, p.validation_frames)
+    if not val.any():
+        raise ValueError("the validation subject has no labelled steady-state frame (vision.validation_subject)")
+    classes = _class_order(frames.loc[train, MODE].astype(str))
+    cls_index = {c: i for i, c in enumerate(classes)}
+    val_modes = frames.loc[val, MODE].astype(str)
+    unknown = sorted(set(val_modes) - set(cls_index))
+    if unknown:
+        raise ValueError(f"the validation subject's frames have modes {unknown} that no training frame has")
+    images = cached_frames(
+        frames, folders, image_size=p.image_size, rate_hz=p.sample_rate_hz, cache_dir=cache_dir, progress=progress
+    )
+    data = ArmData(
+        images=images,
+        train_rows=np.flatnonzero(train),
+        train_labels=frames.loc[train, MODE].map(cls_index).to_numpy(np.int64),
+        val_rows=np.flatnonzero(val),
+        val_labels=val_modes.map(cls_index).to_numpy(np.int64),
+        eval_rows=np.flatnonzero(frames[ROLE].isin(["test", "new_building"]).to_numpy()),
+        n_classes=len(classes),
+        frames_key=frame_cache_key(frames, folders, image_size=p.image_size, rate_hz=p.sample_rate_hz),
+    )
+    return data, classes
+
+
+def _seed_row(
+    fit: ArmFit, frames: pd.DataFrame, classes: list[str], p: VisionParams, data: ArmData
+) -> tuple[dict, np.ndarray, pd.DataFrame, dict]:
+    pred_idx = np.full(len(frames), -1, np.int64)
+    pred_idx[data.eval_rows] = fit.eval_pred
+    pred = np.array([classes[k] if k >= 0 else "" for k in pred_idx], dtype=object)
+    summ, lead_tab, spurious = _evaluate(frames, pred, classes, p)
+    kinds = lead_kinds(lead_tab)
+    found = lead_tab.loc[~lead_tab["missed"].to_numpy(bool), "lead_s"]
+    measured = lead_tab.loc[kinds == "measured", "lead_s"]
+    best = max((c["val_balanced_accuracy"] for c in fit.curve), default=float("nan"))
+    row = {
+        "seed": fit.seed,
+        "model": fit.arm,
+        "overall_accuracy": summ["test_overall"]["accuracy"],
+        "steady_state_accuracy": summ["test_steady"]["accuracy"],
+        "new_building_accuracy": summ["new_building_overall"]["accuracy"],
+        "new_building_steady_state_accuracy": summ["new_building_steady"]["accuracy"],
+        "lead_time_mean_s": float(measured.mean()) if len(measured) else float("nan"),
+        "lead_time_mean_all_s": float(found.mean()) if len(found) else float("nan"),
+        "n_lead_measured": int((kinds == "measured").sum()),
+        "n_lead_clipped": int((kinds == "clipped").sum()),
+        "n_lead_negative": int((kinds == "negative").sum()),
+        "missed_transitions": int(lead_tab["missed"].sum()),
+        "spurious_switches": int(spurious),
+        "n_transitions": int(len(lead_tab)),
+        "epochs_trained": int(len(fit.curve)),
+        "best_epoch": int(fit.best_epoch),
+        "best_val_balanced_accuracy": float(best),
+        "converged": fit.converged,
+    }
+    return row, pred, lead_tab, summ
+
+
 def train_and_evaluate(
     frames: pd.DataFrame,
     folders: dict[str, Path],
     p: VisionParams,
     *,
     cache_dir: str | os.PathLike | None,
+    frame_cache_dir: str | os.PathLike | None = None,
     device: str | torch.device | None = None,
     progress: bool = False,
     on_seed: Callable[[int], None] | None = None,
 ) -> ArmResults:
-    """Train and evaluate both arms for ``p.n_seeds`` seeds (``p``: the validated ``vision`` parameters).
+    """Train and evaluate every arm (:data:`MODELS`) for ``p.n_seeds`` seeds (``p``: the validated ``vision`` section).
 
-    Per seed ``s = p.seed + i``: the random arm's backbone is initialised with
-    ``s``; both heads (and fine-tuning) draw from ``s``. Training uses only
-    :func:`training_mask` frames; the test and new-building subjects' frames
-    are only predicted. Accuracy uses the raw per-frame predictions, lead times
-    the majority-filtered ones.
+    Per seed ``s = p.seed + i`` every arm draws from ``s`` (:mod:`analysis.vision.arms`): the random arm's
+    initialisation, the heads, the frames per epoch and the augmentation. Training uses only
+    :func:`training_mask` frames; the validation subject's frames (:func:`validation_mask`) are only scored
+    (learning curves, early stopping); the test and new-building subjects' frames are only predicted.
+    Accuracy uses the raw per-frame predictions, lead times the majority-filtered ones. ``cache_dir``
+    caches the frozen features, ``frame_cache_dir`` the decoded frames (None: no cache); ``device``: the
+    torch device (default: CUDA when available, else the CPU).
     """
     torch.set_num_threads(p.num_threads)
     torch.set_flush_denormal(True)
     torch.use_deterministic_algorithms(True, warn_only=True)
     arch = resolve_architecture(p.backbone, p.resnet18_weights)
-    train = training_mask(frames)
-    if not train.any():
-        raise ValueError("no steady-state training frames: check the gait-cycle labels and vision.transition_window_s")
-    classes = _class_order(frames.loc[train, MODE].astype(str))
-    cls_index = {c: i for i, c in enumerate(classes)}
-    y_train = frames.loc[train, MODE].map(cls_index).to_numpy(np.int64)
-    eval_rows = frames[ROLE].isin(["test", "new_building"]).to_numpy()
-    images = None
-    if p.finetune_epochs > 0:
-        images = decode_frames(frames[train | eval_rows].reset_index(drop=True), folders, p.sample_rate_hz)
-    sub_train = np.flatnonzero(train[train | eval_rows])
-    sub_eval = np.flatnonzero(eval_rows[train | eval_rows])
-    rows, preds, leads, summaries, weights = [], {}, {}, {}, {}
-    pretrained_feats: np.ndarray | None = None
+    data, classes = arm_data(frames, folders, p, cache_dir=frame_cache_dir, progress=progress)
+    features = frozen_features(data, p, arch, cache_dir=cache_dir, progress=progress, device=device)
+    rows, preds, leads, summaries, weights, curves = [], {}, {}, {}, {}, []
     for i in range(p.n_seeds):
         seed = p.seed + i
         for model in MODELS:
-            bb = build_backbone(arch, pretrained=model == "pretrained", seed=seed, resnet18_weights=p.resnet18_weights)
+            fit = train_arm(model, data, p, seed=seed, arch=arch, features=features, progress=progress, device=device)
             weights[model] = (
-                bb.weights
-                if model == "pretrained"
-                else (
-                    f"random initialisation (seeds {p.seed}..{p.seed + p.n_seeds - 1}; batch-norm statistics "
-                    f"from up to {p.bn_calibration_frames} training frames)"
-                )
+                fit.weights
+                if model != "random_init"
+                else (f"random initialisation (seeds {p.seed}..{p.seed + p.n_seeds - 1}), trained from scratch")
             )
-            if model == "pretrained" and pretrained_feats is not None:
-                feats = pretrained_feats  # the same frozen ImageNet body for every seed
-            else:
-                feats = _features(
-                    bb,
-                    frames,
-                    folders,
-                    image_size=p.image_size,
-                    rate_hz=p.sample_rate_hz,
-                    batch_size=p.batch_size,
-                    cache_dir=cache_dir if p.cache_features else None,
-                    progress=progress,
-                    device=device,
-                    calibration=None if bb.pretrained else calibration_rows(train, p.bn_calibration_frames),
-                )
-                if model == "pretrained":
-                    pretrained_feats = feats
-            head = fit_head(
-                feats[train],
-                y_train,
-                n_classes=len(classes),
-                epochs=p.head_epochs,
-                learning_rate=p.head_learning_rate,
-                batch_size=p.head_batch_size,
-                seed=seed,
-                weight_decay=p.head_weight_decay,
-                balance_classes=p.balance_classes,
-                device=device,
-            )
-            pred_idx = np.full(len(frames), -1, np.int64)
-            if images is not None:
-                lr = p.finetune_learning_rate if model == "pretrained" else p.scratch_learning_rate
-                net = fine_tune(
-                    bb,
-                    head,
-                    images[sub_train],
-                    y_train,
-                    image_size=p.image_size,
-                    epochs=p.finetune_epochs,
-                    learning_rate=lr,
-                    batch_size=p.finetune_batch_size,
-                    seed=seed,
-                    weight_decay=p.head_weight_decay,
-                    balance_classes=p.balance_classes,
-                    device=device,
-                    progress=progress,
-                )
-                pred_idx[eval_rows] = predict_images(
-                    net, images[sub_eval], image_size=p.image_size, batch_size=p.batch_size
-                )
-            else:
-                pred_idx[eval_rows] = predict_head(head, feats[eval_rows])
-            pred = np.array([classes[k] if k >= 0 else "" for k in pred_idx], dtype=object)
-            summ, lead_tab, spurious = _evaluate(frames, pred, classes, p)
-            kinds = lead_kinds(lead_tab)
-            found = lead_tab.loc[~lead_tab["missed"].to_numpy(bool), "lead_s"]
-            measured = lead_tab.loc[kinds == "measured", "lead_s"]
-            rows.append(
-                {
-                    "seed": seed,
-                    "model": model,
-                    "overall_accuracy": summ["test_overall"]["accuracy"],
-                    "steady_state_accuracy": summ["test_steady"]["accuracy"],
-                    "new_building_accuracy": summ["new_building_overall"]["accuracy"],
-                    "new_building_steady_state_accuracy": summ["new_building_steady"]["accuracy"],
-                    "lead_time_mean_s": float(measured.mean()) if len(measured) else float("nan"),
-                    "lead_time_mean_all_s": float(found.mean()) if len(found) else float("nan"),
-                    "n_lead_measured": int((kinds == "measured").sum()),
-                    "n_lead_clipped": int((kinds == "clipped").sum()),
-                    "n_lead_negative": int((kinds == "negative").sum()),
-                    "missed_transitions": int(lead_tab["missed"].sum()),
-                    "spurious_switches": int(spurious),
-                    "n_transitions": int(len(lead_tab)),
-                }
-            )
+            curves.extend({"model": model, "seed": seed, **c} for c in fit.curve)
+            row, pred, lead_tab, summ = _seed_row(fit, frames, classes, p, data)
+            rows.append(row)
             if i == 0:
                 preds[model], leads[model], summaries[model] = pred, lead_tab, summ
         if on_seed is not None:
             on_seed(seed)
     per_seed = pd.DataFrame(rows)
+    eval_rows = np.zeros(len(frames), bool)
+    eval_rows[data.eval_rows] = True
     pred_table = frames.loc[eval_rows, [TRIAL, ROLE, SUBJECT, FRAME, TIME, MANUAL, MANUAL_TRANSITION, MODE]].copy()
     for model in MODELS:
         pred_table[f"pred_{model}"] = preds[model][eval_rows]
@@ -528,6 +464,7 @@ def train_and_evaluate(
             loc = pred_table.index.get_indexer(part.index)
             filt[loc] = majority_filter(part[f"pred_{model}"].to_numpy(), p.filter_frames)
         pred_table[f"filtered_{model}"] = filt
+    train = training_mask(frames)
     agree = frames.loc[train, MODE].astype(str).to_numpy() == frames.loc[train, MANUAL].to_numpy()
     return ArmResults(
         classes=classes,
@@ -541,7 +478,9 @@ def train_and_evaluate(
         stats=compare_arms(per_seed, alpha=p.alpha),
         frames=frames,
         n_train_frames=int(train.sum()),
+        n_val_frames=int(len(data.val_rows)),
         label_agreement=float(agree.mean()),
+        curves=pd.DataFrame(curves),
     )
 
 

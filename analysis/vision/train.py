@@ -1,11 +1,10 @@
-"""Training the terrain classifier: a linear head on frozen features, then optional fine-tuning.
+"""The linear head on frozen features: the ``frozen_features`` arm of Chapter 6, and the shared class weights.
 
-Transfer protocol of section 6.2.4: the backbone is frozen and only the head
-(one linear layer from the pooled features to the mode classes) is trained, on
-features computed once and cached (:mod:`analysis.vision.features`); then,
-optionally, the whole network is unfrozen and trained further at a low
-learning rate (:func:`fine_tune`). The random-initialisation baseline goes
-through the same steps from a randomly initialised backbone.
+The first step of section 6.2.4's transfer protocol: the ImageNet backbone is
+frozen and only the head (one linear layer from the pooled features to the
+mode classes) is trained, on features computed once and cached
+(:func:`analysis.vision.study.train_and_evaluate`). The end-to-end arms (every
+layer trained, pretrained or from scratch) are in :mod:`analysis.vision.endtoend`.
 
 Training is seeded (``torch.manual_seed``; minibatch order from a seeded
 ``torch.Generator``) and, on the CPU, deterministic.
@@ -22,16 +21,13 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable
 
 import numpy as np
 import torch
 from torch import nn
-from tqdm.auto import tqdm
 
-from .backbones import Backbone, preprocess
-
-__all__ = ["LinearHead", "TerrainClassifier", "class_weights", "fine_tune", "fit_head", "predict_head"]
+__all__ = ["LinearHead", "class_weights", "fit_head", "predict_head"]
 
 
 def _device(device: str | torch.device | None) -> torch.device:
@@ -76,6 +72,7 @@ def fit_head(
     weight_decay: float = 0.0,
     balance_classes: bool = True,
     device: str | torch.device | None = None,
+    on_epoch: Callable[[int, LinearHead], None] | None = None,
 ) -> LinearHead:
     """Train a :class:`LinearHead` with Adam and cross-entropy on frozen features.
 
@@ -91,6 +88,9 @@ def fit_head(
         Seeds the head's initialisation and the minibatch order.
     balance_classes
         Weight the loss by inverse class frequency (:func:`class_weights`).
+    on_epoch
+        Called after every epoch with the epoch (from 1) and the head (in evaluation mode; training resumes
+        after the call): the validation curve.
     """
     dev = _device(device)
     x = torch.as_tensor(np.asarray(features, np.float32))
@@ -109,13 +109,15 @@ def fit_head(
     opt = torch.optim.Adam(head.parameters(), lr=learning_rate, weight_decay=weight_decay)
     gen = torch.Generator().manual_seed(seed)
     x, y = x.to(dev), y.to(dev)
-    head.train()
-    for _ in range(epochs):
+    for epoch in range(1, epochs + 1):
+        head.train()
         for idx in torch.randperm(x.shape[0], generator=gen).split(batch_size):
             idx = idx.to(dev)
             opt.zero_grad()
             loss_fn(head(x[idx]), y[idx]).backward()
             opt.step()
+        if on_epoch is not None:
+            on_epoch(epoch, head.eval())
     return head.eval()
 
 
@@ -125,79 +127,3 @@ def predict_head(head: LinearHead, features: np.ndarray) -> np.ndarray:
     dev = next(head.parameters()).device
     x = torch.as_tensor(np.asarray(features, np.float32)).to(dev)
     return head.eval()(x).argmax(dim=1).cpu().numpy()
-
-
-class TerrainClassifier(nn.Module):
-    """Backbone features -> :class:`LinearHead`: the whole network that fine-tuning trains."""
-
-    def __init__(self, backbone: Backbone, head: LinearHead):
-        super().__init__()
-        self.backbone = backbone.module
-        self.head = head
-
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
-        return self.head(self.backbone(images))
-
-
-def fine_tune(
-    backbone: Backbone,
-    head: LinearHead,
-    frames: np.ndarray,
-    labels: np.ndarray,
-    *,
-    image_size: int,
-    epochs: int,
-    learning_rate: float,
-    batch_size: int,
-    seed: int,
-    weight_decay: float = 0.0,
-    balance_classes: bool = True,
-    device: str | torch.device | None = None,
-    progress: bool = False,
-) -> TerrainClassifier:
-    """Unfreeze the backbone and train backbone and head together (SGD with momentum 0.9, low learning rate).
-
-    Parameters
-    ----------
-    frames
-        ``(N, H, W, 3)`` uint8 training frames (resized and normalised per batch).
-    labels
-        ``(N,)`` class indices.
-    epochs, learning_rate, batch_size, weight_decay, seed, balance_classes
-        As in :func:`fit_head`.
-    """
-    dev = _device(device)
-    model = TerrainClassifier(backbone, head).to(dev)
-    y = torch.as_tensor(np.asarray(labels, np.int64))
-    n_classes = head.fc.out_features
-    weight = class_weights(y.numpy(), n_classes).to(dev) if balance_classes else None
-    loss_fn = nn.CrossEntropyLoss(weight=weight)
-    opt = torch.optim.SGD(model.parameters(), lr=learning_rate, momentum=0.9, weight_decay=weight_decay)
-    torch.manual_seed(seed)
-    gen = torch.Generator().manual_seed(seed)
-    model.train()
-    steps = epochs * ((len(frames) + batch_size - 1) // batch_size)
-    with tqdm(total=steps, disable=not progress, desc="fine-tune", unit="batch") as bar:
-        for _ in range(epochs):
-            for idx in torch.randperm(len(frames), generator=gen).split(batch_size):
-                if idx.numel() < 2:  # batch norm needs two samples
-                    continue
-                ii = idx.numpy()
-                opt.zero_grad()
-                loss_fn(model(preprocess(frames[ii], image_size).to(dev)), y[idx].to(dev)).backward()
-                opt.step()
-                bar.update(1)
-    return model.eval()
-
-
-@torch.no_grad()
-def predict_images(
-    model: TerrainClassifier, frames: np.ndarray, *, image_size: int, batch_size: int = 64
-) -> np.ndarray:
-    """Class index per frame of an ``(N, H, W, 3)`` uint8 array."""
-    dev = next(model.parameters()).device
-    out: Sequence[np.ndarray] = [
-        model.eval()(preprocess(frames[i : i + batch_size], image_size).to(dev)).argmax(dim=1).cpu().numpy()
-        for i in range(0, len(frames), batch_size)
-    ]
-    return np.concatenate(out) if out else np.zeros(0, np.int64)

@@ -1,6 +1,6 @@
 """A miniature terrain cohort (interim kinematics and manual labels, head-camera video, cycle labels) for vision tests.
 
-Four subjects walk 30 s: flat, stairs up, flat, stairs down. Their camera shows
+Five subjects walk 30 s (two train, one validates, one is the test subject, one the new building): flat, stairs up, flat, stairs down. Their camera shows
 the terrain 1 s ahead as a colour (flat grey, ascent red, descent blue) plus
 noise, so a classifier can learn it and vision leads the kinematic labels.
 """
@@ -21,7 +21,7 @@ from analysis.io.trial import Trial
 from analysis.modes.labels import write_cycle_labels
 from analysis.vision.labels import SYNC_FILE
 
-SUBJECTS = ("A1", "A2", "A3", "A4")
+SUBJECTS = ("A1", "A2", "A3", "A4", "A5")
 DURATION_S = 30.0
 SEGMENTS = ((0.0, "flat_corridor"), (10.0, "stair_ascent"), (16.0, "landing"), (24.0, "stair_descent"))
 COLOURS = {"flat": (120, 120, 120), "stair_ascent": (200, 40, 40), "stair_descent": (40, 40, 200)}
@@ -71,7 +71,7 @@ def mini_cohort(tmp_path_factory) -> dict:
     root = tmp_path_factory.mktemp("mini_cohort")
     rng = np.random.default_rng(0)
     index_rows, cycles = [], []
-    splits = dict(zip(SUBJECTS, ("train", "train", "test", "new_building"), strict=True))
+    splits = dict(zip(SUBJECTS, ("train", "train", "train", "test", "new_building"), strict=True))
     for subject in SUBJECTS:
         t = np.arange(int(DURATION_S * 60)) / 60.0
         kin = pd.DataFrame(

@@ -21,7 +21,8 @@ def test_wheel_weights_load_into_efficientnet_lite0():
     state = torch.load(path, map_location="cpu", weights_only=True)
     bb = build_backbone("efficientnet_lite0", pretrained=True, seed=0)
     own = bb.module.net.state_dict()
-    assert set(own) == set(state)
+    # every weight of the file is loaded (strict) except the ImageNet classifier, dropped from the feature network
+    assert set(own) == set(state) - {"_fc.weight", "_fc.bias"}
     for key in ("_conv_stem.weight", "_blocks.15.._project_conv.weight".replace("..", "."), "_conv_head.weight"):
         assert torch.equal(own[key], state[key]), key
     assert "ImageNet" in bb.weights and path.name in bb.weights and bb.pretrained

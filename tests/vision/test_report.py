@@ -79,7 +79,9 @@ def test_lead_lines_count_the_kinds_and_the_window_limited_clips():
         ],
     }
     (line,) = report.lead_time_lines({"lead_time_s": {"random_init": lead}})
-    assert line.startswith("random initialisation: 4 of 10 transitions over 2 seeds have a measured lead, mean 1.50 s")
+    assert line.startswith(
+        "random initialisation (from scratch): 4 of 10 transitions over 2 seeds have a measured lead, mean 1.50 s"
+    )
     assert "3 clipped at the window's limit, 2 detected after the transition, 1 missed" in line
     assert "is 2.50 s" in line and "Of the first seed's 2 clipped leads, 1 are limited by the previous change" in line
     none = {**lead, "mean": float("nan"), "n_measured": 0}
@@ -90,6 +92,6 @@ def test_lead_lines_count_the_kinds_and_the_window_limited_clips():
         "new_building_accuracy": {"pretrained": 0.8},
     }
     assert report.accuracy_lines(m) == [
-        "transfer learning: overall accuracy 90.0 %, steady state 95.0 %; in the new building 80.0 % overall "
+        "transfer learning (fine-tuned): overall accuracy 90.0 %, steady state 95.0 %; in the new building 80.0 % overall "
         "(-10.0 points against the test subject) (means over seeds)."
     ]

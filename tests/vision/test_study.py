@@ -8,7 +8,8 @@ import pytest
 
 from analysis import chapters, params
 from analysis.chapters import ChapterResult
-from analysis.vision import chapter, study
+from analysis.vision import arms, chapter, study
+from analysis.vision.arms import END_TO_END
 from analysis.vision.labels import MANUAL, MODE, SUBJECT, TRANSITION
 from analysis.vision.study import (
     MANUAL_TRANSITION,
@@ -19,26 +20,42 @@ from analysis.vision.study import (
     resolve_roles,
     train_and_evaluate,
     training_mask,
+    validation_mask,
 )
 
 
 def test_roles_follow_the_chapter_5_rule_and_explicit_choices():
-    assert resolve_roles(["T03", "T01", "T02"]) == {"T01": "train", "T02": "test", "T03": "new_building"}
-    roles = resolve_roles(["T01", "T02", "T03", "T04"], test_subject="T01", new_building_subject="T02")
-    assert roles == {"T01": "test", "T02": "new_building", "T03": "train", "T04": "train"}
+    assert resolve_roles(["T04", "T03", "T01", "T02"]) == {
+        "T01": "train",
+        "T02": "validation",
+        "T03": "test",
+        "T04": "new_building",
+    }
+    roles = resolve_roles(
+        ["T01", "T02", "T03", "T04", "T05"], test_subject="T01", new_building_subject="T02", validation_subject="T05"
+    )
+    assert roles == {"T01": "test", "T02": "new_building", "T03": "train", "T04": "train", "T05": "validation"}
     with pytest.raises(ValueError, match="not a terrain subject"):
-        resolve_roles(["T01", "T02", "T03"], test_subject="T09")
-    with pytest.raises(ValueError, match=">= 3"):
-        resolve_roles(["T01", "T02"])
+        resolve_roles(["T01", "T02", "T03", "T04"], test_subject="T09")
+    with pytest.raises(ValueError, match="validation_subject and vision.test_subject are both 'T01'"):
+        resolve_roles(["T01", "T02", "T03", "T04"], test_subject="T01", validation_subject="T01")
+    with pytest.raises(ValueError, match=">= 4"):
+        resolve_roles(["T01", "T02", "T03"])
 
 
 def test_a_labels_file_that_clustered_the_test_subject_is_refused(mini_cohort):
     cycles = mini_cohort["cycles"].copy()
     roles = resolve_roles(cycles["subject"].unique())
     check_roles_against_labels(roles, cycles)
-    cycles.loc[cycles["subject"] == "A3", "split"] = "train"
-    with pytest.raises(ValueError, match="'A3'.*role 'test'"):
-        check_roles_against_labels(roles, cycles)
+    assert roles["A3"] == "validation"  # one of Chapter 5's training subjects: split "train" is right
+    bad = cycles.copy()
+    bad.loc[bad["subject"] == "A4", "split"] = "train"
+    with pytest.raises(ValueError, match="'A4'.*role 'test'"):
+        check_roles_against_labels(roles, bad)
+    bad = cycles.copy()
+    bad.loc[bad["subject"] == "A3", "split"] = "test"
+    with pytest.raises(ValueError, match="'A3'.*role 'validation'"):
+        check_roles_against_labels(roles, bad)
 
 
 @pytest.fixture(scope="module")
@@ -57,13 +74,14 @@ def frame_table(mini_cohort):
 
 def test_frame_table_tags_cycles_manual_labels_and_transitions(frame_table):
     frames, folders = frame_table
-    assert set(folders) == {f"{s}/route/1" for s in ("A1", "A2", "A3", "A4")}
+    assert set(folders) == {f"{s}/route/1" for s in ("A1", "A2", "A3", "A4", "A5")}
     assert frames.groupby(SUBJECT).size().between(145, 152).all()  # 30 s at 5 Hz
     assert dict(frames.groupby(SUBJECT)[ROLE].first()) == {
         "A1": "train",
         "A2": "train",
-        "A3": "test",
-        "A4": "new_building",
+        "A3": "validation",
+        "A4": "test",
+        "A5": "new_building",
     }
     a1 = frames[frames[SUBJECT] == "A1"]
     # cycles run 0.5 .. 29.5 s: frames before the first cycle have no label
@@ -77,7 +95,7 @@ def test_frame_table_tags_cycles_manual_labels_and_transitions(frame_table):
     assert a1[TRANSITION].sum() > 0
 
 
-def test_training_frames_never_include_test_or_new_building_subjects(frame_table):
+def test_training_frames_never_include_validation_test_or_new_building_subjects(frame_table):
     frames, _ = frame_table
     mask = training_mask(frames)
     chosen = frames[mask]
@@ -86,12 +104,30 @@ def test_training_frames_never_include_test_or_new_building_subjects(frame_table
     assert mask.sum() == ((frames[ROLE] == "train") & (frames[MODE] != "") & ~frames[TRANSITION]).sum()
 
 
+def test_validation_frames_are_the_validation_subjects_steady_state_only(frame_table):
+    frames, _ = frame_table
+    val = validation_mask(frames)
+    assert set(frames.loc[val, SUBJECT]) == {"A3"} and not (val & training_mask(frames)).any()
+    assert not frames.loc[val, TRANSITION].any() and (frames.loc[val, MODE] != "").all()
+    capped = validation_mask(frames, 20)
+    assert capped.sum() == 20 and not (capped & ~val).any()
+    rows = np.flatnonzero(capped)
+    assert rows[0] == np.flatnonzero(val)[0] and rows[-1] == np.flatnonzero(val)[-1]  # spread, not the first 20
+
+
 def _params(**over):
     base = {
         "image_size": 32,
         "n_seeds": 2,
         "head_epochs": 20,
         "head_learning_rate": 0.01,
+        "max_epochs": 8,
+        "min_epochs": 4,
+        "frames_per_epoch": 128,
+        "train_batch_size": 16,
+        "pretrained_learning_rate": 0.001,
+        "scratch_learning_rate": 0.003,
+        "validation_frames": 60,
         "filter_frames": 3,
         "max_lead_s": 4.0,
         "max_lag_s": 2.0,
@@ -103,17 +139,24 @@ def _params(**over):
 
 @pytest.fixture(scope="module")
 def results(mini_cohort, tmp_path_factory):
-    """The chapter's :func:`~analysis.vision.chapter.run` on the mini cohort, the features every head saw, the cache."""
-    seen = []
-    real_fit = study.fit_head
+    """The chapter's :func:`~analysis.vision.chapter.run` on the mini cohort, what every arm trained and validated
+    on, and the cache folder."""
+    seen = {"head": [], "train": [], "val": []}
+    real_fit, real_e2e = arms.fit_head, arms.train_end_to_end
 
-    def spy(features, labels, **kw):
-        seen.append(np.asarray(features).copy())
+    def spy_head(features, labels, **kw):
+        seen["head"].append(np.asarray(features).copy())
         return real_fit(features, labels, **kw)
 
+    def spy_e2e(backbone, train_images, train_labels, val_images, val_labels, **kw):
+        seen["train"].append(np.asarray(train_images).copy())
+        seen["val"].append(np.asarray(val_images).copy())
+        return real_e2e(backbone, train_images, train_labels, val_images, val_labels, **kw)
+
     mp = pytest.MonkeyPatch()
-    mp.setattr(study, "fit_head", spy)
-    cache = tmp_path_factory.mktemp("features")
+    mp.setattr(arms, "fit_head", spy_head)
+    mp.setattr(arms, "train_end_to_end", spy_e2e)
+    cache = tmp_path_factory.mktemp("cache")
     try:
         res = chapter.run(
             _params(source="mini", transition_window_s=2.0),
@@ -127,36 +170,49 @@ def results(mini_cohort, tmp_path_factory):
     return res, seen, cache
 
 
-def test_fitted_heads_see_exactly_the_training_frames(results, frame_table):
+def test_every_arm_sees_exactly_the_training_frames_and_validates_on_the_validation_subject(results, frame_table):
     res, seen, cache = results
     frames, _ = frame_table
     pd.testing.assert_frame_equal(res.frames, frames)  # run() builds the same frame table from the files
-    mask = training_mask(frames)
-    assert len(seen) == 2 * len(MODELS)
-    for feats in seen:
-        assert feats.shape[0] == mask.sum()
-    # the features a head saw are the training rows of a cached feature matrix, never a test/new-building row
-    cached = [np.load(p) for p in sorted(cache.glob("*.npy"))]
-    assert len(cached) == 3  # pretrained once, random init once per seed
-    eval_rows = frames[ROLE].isin(["test", "new_building"]).to_numpy()
-    for feats in seen:
-        source = next(c for c in cached if np.array_equal(c[mask], feats))
-        held_out = {r.tobytes() for r in source[eval_rows]}
-        assert not any(r.tobytes() in held_out for r in feats)
+    train, val = training_mask(frames), validation_mask(frames, 60)
+    assert len(seen["head"]) == 2 and len(seen["train"]) == 2 * len(END_TO_END)
+    # the frame cache holds every row once; what an arm trained on is exactly its training rows
+    (frame_file,) = sorted((cache / "frames").glob("*.npy"))
+    images = np.load(frame_file)
+    assert images.shape == (len(frames), 32, 32, 3) and images.dtype == np.uint8
+    for imgs in seen["train"]:
+        np.testing.assert_array_equal(imgs, images[train])
+    for imgs in seen["val"]:
+        np.testing.assert_array_equal(imgs, images[val])
+    (feature_file,) = sorted((cache / "features").glob("*.npy"))  # the frozen ImageNet body, computed once
+    feats = np.load(feature_file)
+    held_out = {r.tobytes() for r in feats[frames[ROLE].isin(["validation", "test", "new_building"]).to_numpy()]}
+    for f in seen["head"]:
+        np.testing.assert_array_equal(f, feats[train])
+        assert not any(r.tobytes() in held_out for r in f)
 
 
 def test_study_learns_the_colours_and_vision_leads(results):
     res = results[0]
     m = res.metrics()
     assert res.classes == ["flat", "stair_ascent", "stair_descent"]
-    for model in ("pretrained",):
+    for model in ("pretrained", "frozen_features"):
         assert m["overall_accuracy"][model] > 0.7 and m["steady_state_accuracy"][model] > 0.8
         assert m["new_building_accuracy"][model] > 0.7
         # the camera shows the terrain 1 s ahead: the switch comes before the kinematic change
         assert m["lead_time_s"][model]["mean"] > 0.3
     assert m["n_transitions"] == 3
     assert set(m["overall_accuracy"]) == set(MODELS) and "efficientnet" in m["backbone"]
-    assert "ImageNet" in m["weights"]["pretrained"] and "random" in m["weights"]["random_init"]
+    assert "ImageNet" in m["weights"]["pretrained"] and "fine-tuned end to end" in m["weights"]["pretrained"]
+    assert "random" in m["weights"]["random_init"] and "from scratch" in m["weights"]["random_init"]
+    assert "frozen" in m["weights"]["frozen_features"]
+    for model in MODELS:  # every arm has a validation curve, and the convergence count covers every run
+        conv = m["convergence"][model]
+        assert conv["n_runs"] == 2 and conv["n_converged"] + conv["n_still_improving"] + conv["n_undetermined"] == 2
+        curve = res.curves[res.curves["model"] == model]
+        assert sorted(curve["seed"].unique()) == sorted(res.per_seed["seed"].unique())
+        assert curve.groupby("seed")["epoch"].max().tolist() == conv["epochs_trained"]
+    assert max(m["convergence"]["pretrained"]["epochs_trained"]) <= 8
     assert set(m["statistics"]) >= {"overall_accuracy", "lead_time_mean_s"}
     assert all(r["unit"] == study.COMPARISON_UNIT for r in m["statistics"].values())
     tested = [r for r in m["statistics"].values() if "p_holm" in r]
@@ -174,7 +230,7 @@ def test_study_learns_the_colours_and_vision_leads(results):
         measured = [t["lead_s"] for t in lead["per_transition"] if t["kind"] == "measured"]
         assert all(0 <= x < 4.0 + 1e-9 for x in measured)
         assert set(kinds) <= {"measured", "clipped", "negative", "missed"}
-    assert len(m["per_seed"]) == 2 * len(MODELS)
+    assert len(m["per_seed"]) == 2 * len(MODELS) and m["n_val_frames"] == 60
     pred = res.predictions
     assert set(pred[ROLE]) == {"test", "new_building"} and {"pred_pretrained", "filtered_random_init"} <= set(pred)
     assert m["data_source"] == "synthetic cohort"
@@ -238,20 +294,3 @@ def test_missing_recordings_or_cycle_labels_are_named(mini_cohort, tmp_path):
     no_a1 = mini_cohort["cycles"][mini_cohort["cycles"]["subject"] != "A1"]
     with pytest.raises(ValueError, match="no cycle of trial A1/route/1"):
         build_frame_table(one, no_a1, video_root=mini_cohort["video_root"], **kw)
-
-
-def test_fine_tuning_path_runs_on_training_frames_only(frame_table, monkeypatch):
-    frames, folders = frame_table
-    seen = []
-    real = study.fine_tune
-
-    def spy(backbone, head, images, labels, **kw):
-        seen.append(len(images))
-        return real(backbone, head, images, labels, **kw)
-
-    monkeypatch.setattr(study, "fine_tune", spy)
-    res = train_and_evaluate(
-        frames, folders, _params(n_seeds=1, finetune_epochs=1, finetune_batch_size=64, head_epochs=5), cache_dir=None
-    )
-    assert seen == [int(training_mask(frames).sum())] * len(MODELS)
-    assert res.per_seed["overall_accuracy"].between(0, 1).all() and len(res.per_seed) == len(MODELS)
