@@ -431,6 +431,7 @@ vision:
   filter_frames: 3             # causal majority over 3 frames (0.6 s at 5 Hz) before a switch counts
   max_lead_s: 6.0              # a vision switch up to 6 s before the kinematic change counts (Table 6.2 max 4.5 s)
   max_lag_s: 3.0               # ... or up to 3 s after it (then a negative lead); otherwise missed
+  distance_edges_s: [0.0, 1.0, 2.0, 3.0, 6.0]   # accuracy by seconds to the nearest change of the manual label
   alpha: 0.05
   num_threads: 2
   cache_frames: true           # decoded, resized frames cached in data/processed/vision_frames (keyed by content)

@@ -250,53 +250,58 @@ differences:
   # ------------------------------------------------------------------ Chapter 6
   - id: ch6.overall_accuracy_pretrained_percent
     profiles: [default]
-    observed: [80.5, 98.5]
-    cause: &ch6_pre_cause >-
-      On the CPU profiles the pretrained arm trains its classification head only, on frames rendered at 96 px;
-      the dissertation fine-tuned the network at 224 px.
-    evidence: &ch6_pre_evidence
-      - {metric: "ch6:weights.pretrained", shows: "the weights the arm starts from"}
-      - {issue: 19, shows: "both arms trained end to end, and the full profile at 224 px"}
-  - id: ch6.steady_state_accuracy_pretrained_percent
-    profiles: [default]
-    observed: [85.8, 100]
-    cause: *ch6_pre_cause
-    evidence: *ch6_pre_evidence
+    observed: [84.1, 100]
+    cause: &ch6_acc_cause >-
+      Both arms are now trained end to end, as in the dissertation, and the pretrained arm's steady-state accuracy
+      on the test subject agrees with the dissertation's; what the arms lose is mostly in the transition windows, which the overall
+      accuracy counts and the steady-state accuracy leaves out. The test subject's route has eight changes of
+      terrain in a short trial (each landing between flights is two changes close together), so a larger share
+      of its frames lies in transition windows than a route with few changes; the classifier is trained on
+      kinematic cycle labels and switches near the kinematic change, so those frames are the ones it gets wrong.
+      That the share of transition frames, and not the network, sets the gap is a hypothesis.
+    evidence: &ch6_acc_evidence
+      - {metric: "ch6:steady_state_accuracy", shows: "the same arms' accuracy without the transition windows"}
+      - {metric: "ch6:n_transitions", shows: "the number of terrain changes on the test subject's route"}
+      - {metric: "ch6:convergence", shows: "every end-to-end run converged by the rule: not an undertrained network"}
+      - {todo: "accuracy per frame against the time to the nearest transition, and the test route's share of transition frames beside the dissertation's test trial", shows: "whether the transition windows carry the whole gap"}
   - id: ch6.overall_accuracy_random_init_percent
     profiles: [default]
-    observed: [62.9, 77]
-    cause: &ch6_rand_cause >-
-      On the CPU profiles the random-initialisation arm is a frozen random network with a trained head
-      (finetune_epochs 0): it cannot learn visual features, whereas the dissertation trained it fully.
-    evidence: &ch6_rand_evidence
-      - {metric: "ch6:weights.random_init", shows: "the random initialisation and its frozen body"}
-      - {issue: 19, shows: "the random-initialisation arm trained end to end from scratch"}
+    observed: [81.5, 99.6]
+    cause: *ch6_acc_cause
+    evidence: *ch6_acc_evidence
   - id: ch6.steady_state_accuracy_random_init_percent
     profiles: [default]
-    observed: [66.4, 81.2]
-    cause: *ch6_rand_cause
-    evidence: *ch6_rand_evidence
+    observed: [85.7, 100]
+    cause: >-
+      The network trained from scratch, on two training subjects, generalises less well to the unseen test
+      subject than to its validation subject: on the validation subject it comes close to the pretrained arm, on
+      the test subject it falls further behind. The dissertation's random initialisation
+      trained on more subjects' frames; that the number of training subjects explains the gap is a hypothesis.
+    evidence:
+      - {metric: "ch6:best_val_balanced_accuracy", shows: "both end-to-end arms on the validation subject"}
+      - {metric: "ch6:steady_state_accuracy", shows: "the same arms on the test subject"}
+      - {metric: "ch6:n_train_frames", shows: "the training frames (two subjects; one more is the validation subject)"}
+      - {todo: "the comparison on the paper or full profile's larger terrain cohort", shows: "whether more training subjects close the gap of the network trained from scratch"}
   - id: ch6.lead_time_pretrained_s
     profiles: [default]
-    observed: [1.11, 1.36]
-    cause: >-
-      At 96 px the stairs are resolvable in the head-camera frames only from closer than at the dissertation's
-      224 px, so the classifier switches later before the kinematic change.
-    evidence:
-      - {metric: "ch6:lead_time_s.pretrained", shows: "measured, clipped, negative and missed leads of the pretrained arm"}
-      - {issue: 19, shows: "the full profile at 224 px"}
+    observed: [0.65, 0.79]
+    cause: &ch6_lead_cause >-
+      The fine-tuned pretrained network fits the kinematic cycle labels it is trained on most closely: it switches
+      nearest to the kinematic change, and at some transitions it first switches early, flips back and switches for
+      good later, so its measured lead is the later switch (the timeline figure). The networks that fit the labels less well (from scratch,
+      frozen features) switch earlier, with more spurious switches. The dissertation's longer lead for transfer
+      learning is not reproduced; which property of the synthetic head-camera images (stairs visible from a fixed
+      distance, flat shading) makes the fitted network switch late is not established.
+    evidence: &ch6_lead_evidence
+      - {metric: "ch6:lead_time_s", shows: "measured, clipped, negative and missed leads of every arm"}
+      - {metric: "ch6:spurious_switches", shows: "the switches matched to no transition, per arm"}
+      - {figure: "ch6/predicted_vs_actual_modes.png", shows: "each arm's switches around every transition of the test subject"}
+      - {todo: "lead time against the distance at which the renderer makes stairs visible, and on real head-camera footage", shows: "whether the images or the training labels set the lead"}
   - id: ch6.transfer_improves_lead_time
     profiles: [default]
     observed: [0, 0]
-    cause: >-
-      The random-initialisation arm anticipates fewer transitions: a third of its transitions are detected
-      after the change (negative leads) or missed, and the mean over its measured leads keeps only the
-      transitions it did anticipate; counted over all transitions (mean_all) the pretrained arm leads longer.
-      Its frozen random body (see ch6.overall_accuracy_random_init_percent) is the likely reason.
-    evidence:
-      - {metric: "ch6:lead_time_s.random_init", shows: "n_measured, n_negative, n_missed, the mean over measured leads and mean_all"}
-      - {metric: "ch6:lead_time_s.pretrained", shows: "the same for the pretrained arm"}
-      - {issue: 19, shows: "the comparison with both arms trained end to end"}
+    cause: *ch6_lead_cause
+    evidence: *ch6_lead_evidence
   # ------------------------------------------------------------------ Chapter 7
   - id: ch7.covariate_shift_gap_deg
     profiles: [default]

@@ -7,11 +7,15 @@ The chapter is one call: :func:`run` (``params``: the validated ``vision`` secti
 ``labels`` puts the 5 Hz frames on the kinematics clock and tags them (cycle
 labels, transition windows, manual labels); ``resnet`` is a torchvision-
 compatible ResNet-18; ``backbones`` builds the pretrained and random backbones
-and extracts frozen features; ``train`` fits the head and fine-tunes;
+and extracts frozen features; ``frames`` decodes and resizes the sampled
+frames once (content-keyed cache); ``endtoend`` trains a whole network with its
+validation curve and stopping rule; ``train`` fits the linear head on frozen
+features; ``arms`` defines the three arms (fine-tuned, from scratch, frozen
+features); ``sweep`` chooses their learning rates on the validation subject;
 ``evaluate`` holds accuracy, the switching rule and lead times; ``study`` holds
-the chapter's steps (frame table, feature cache, both arms over seeds);
-``chapter`` runs it end to end; ``plots`` draws its figures; ``report`` builds
-the notebook's sentences and test table from the metrics.
+the chapter's steps (frame table, roles, the arms over seeds); ``chapter`` runs
+it end to end; ``plots`` draws its figures; ``report`` builds the notebook's
+sentences and test table from the metrics.
 
 ``run`` and ``VisionResult`` are imported on first use (they load torch and matplotlib).
 """

@@ -12,7 +12,9 @@
 ``frozen_features``
     The ImageNet backbone frozen, a linear head trained on its cached features
     (the first step of the dissertation's protocol, and cheap): what transfer
-    gives without any training of the body.
+    gives without any training of the body. Its head is scored on the
+    validation subject after every epoch and the best epoch's head is kept,
+    as the end-to-end arms keep their best weights.
 
 Every arm records a validation curve (one row per epoch on the validation
 subject's frames) and reports whether it converged by the same rule
@@ -21,6 +23,7 @@ subject's frames) and reports whether it converged by the same rule
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import os
@@ -142,18 +145,22 @@ def _frozen_arm(
     data: ArmData, p: VisionParams, seed: int, feats: np.ndarray, weights: str, *, device: str | torch.device | None
 ) -> ArmFit:
     curve: list[dict[str, Any]] = []
+    best: dict[str, Any] = {"score": -np.inf, "epoch": 0, "state": None}
     val_x = feats[data.val_rows]
     steps_per_epoch = -(-len(data.train_rows) // p.head_batch_size)
 
     def record(epoch: int, head: Any) -> None:
         pred = predict_head(head, val_x)
+        score = balanced_accuracy(data.val_labels, pred, data.n_classes)
+        if score > best["score"]:
+            best.update(score=score, epoch=epoch, state=copy.deepcopy(head.state_dict()))
         curve.append(
             {
                 "epoch": epoch,
                 "step": epoch * steps_per_epoch,
                 "train_loss": float("nan"),
                 "val_accuracy": float((pred == data.val_labels).mean()),
-                "val_balanced_accuracy": balanced_accuracy(data.val_labels, pred, data.n_classes),
+                "val_balanced_accuracy": score,
                 "lr": float(p.head_learning_rate),
             }
         )
@@ -171,12 +178,13 @@ def _frozen_arm(
         device=device,
         on_epoch=record,
     )
+    head.load_state_dict(best["state"])  # the best validation epoch's head, as the end-to-end arms keep theirs
     return ArmFit(
         arm="frozen_features",
         seed=seed,
         eval_pred=predict_head(head, feats[data.eval_rows]),
         curve=curve,
-        best_epoch=len(curve),  # the head of the last epoch is the one used
+        best_epoch=int(best["epoch"]),
         converged=curve_converged(curve),
         weights=f"{weights}, frozen",
     )

@@ -30,12 +30,14 @@ from ..modes.labels import read_cycle_labels
 from . import plots
 from .arms import ARM_LABELS
 from .endtoend import CONVERGENCE_CRITERION
-from .evaluate import lead_kinds
-from .labels import MANUAL
+from .evaluate import accuracy_by_distance, lead_kinds, seconds_to_nearest_change
+from .labels import MANUAL, TIME
 from .study import (
+    MANUAL_TRANSITION,
     MODELS,
     ROLE,
     ROLES,
+    TRIAL,
     ArmResults,
     build_frame_table,
     check_roles_against_labels,
@@ -174,11 +176,32 @@ n_train_frames, n_val_frames, label_agreement, curves
             "n_train_frames": self.n_train_frames,
             "n_val_frames": self.n_val_frames,
             "arms": dict(ARM_LABELS),
+            "accuracy_by_distance_to_change": self.accuracy_by_distance(),
+            "transition_frame_share": {
+                r: float(self.frames.loc[self.frames[ROLE] == r, MANUAL_TRANSITION].astype(bool).mean())
+                for r in ("test", "new_building")
+            },
             "convergence": self.convergence(),
             "best_val_balanced_accuracy": mean("best_val_balanced_accuracy"),
             "cycle_label_agreement_train": self.label_agreement,
             "data_source": self.data_source,
         }
+
+    def accuracy_by_distance(self) -> dict[str, list[dict[str, Any]]]:
+        """Per arm: the test subject's accuracy binned by seconds to the nearest change of its manual label
+        (first seed; bins ``params.distance_edges_s``; :func:`~analysis.vision.evaluate.accuracy_by_distance`),
+        pooled over its trials."""
+        edges = self.params.distance_edges_s if self.params is not None else [0.0]
+        test = self.predictions[self.predictions[ROLE] == "test"]
+        dist = np.concatenate(
+            [
+                seconds_to_nearest_change(part[TIME].to_numpy(), part[MANUAL].to_numpy())
+                for _, part in test.groupby(TRIAL, sort=False)
+            ]
+        )
+        test = pd.concat([part for _, part in test.groupby(TRIAL, sort=False)])  # the same order as dist
+        actual = test[MANUAL].to_numpy()
+        return {m: accuracy_by_distance(dist, actual == test[f"pred_{m}"].to_numpy(), edges) for m in MODELS}
 
     def convergence(self) -> dict[str, dict[str, Any]]:
         """Per arm: ``n_runs`` (seeds), ``n_converged``, ``n_still_improving``, ``n_undetermined`` (curve too short
@@ -221,10 +244,8 @@ n_train_frames, n_val_frames, label_agreement, curves
     @property
     def figure_data_source(self) -> str:
         """What every figure names as its data: the data, the backbone and the weights behind it."""
-        return (
-            f"{self.data_source}; {self.architecture}, pretrained arm: {self.weights['pretrained']}; "
-            "baseline: the same network from random initialisation, trained from scratch"
-        )
+        imagenet = self.weights["pretrained"].rsplit(", fine-tuned", 1)[0]
+        return f"{self.data_source}; {self.architecture}, {imagenet}; fine-tuned vs from scratch vs frozen"
 
     def example_frames(self, n_per_class: int | None = None) -> dict[str, list[tuple[np.ndarray, str, str]]]:
         """Actual class -> ``(image, actual, predicted)`` of evenly spaced steady-state test frames (first seed).

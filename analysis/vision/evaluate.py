@@ -45,6 +45,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -261,3 +262,52 @@ def accuracy_summary(
         "per_class": per_class,
         "confusion": confusion(a, p, classes),
     }
+
+
+def seconds_to_nearest_change(time_s: Sequence[float] | np.ndarray, labels: Sequence | np.ndarray) -> np.ndarray:
+    """Per frame, the seconds to the nearest change of ``labels`` (the first frame of a new label); inf if none.
+
+    Examples
+    --------
+    >>> seconds_to_nearest_change([0.0, 0.2, 0.4, 0.6], ["a", "a", "b", "b"]).round(2).tolist()
+    [0.4, 0.2, 0.0, 0.2]
+    """
+    t = np.asarray(time_s, float)
+    changes = t[switch_indices(labels)]
+    if changes.size == 0:
+        return np.full(t.shape, np.inf)
+    return np.abs(t[:, None] - changes[None, :]).min(axis=1)
+
+
+def accuracy_by_distance(
+    distance_s: Sequence[float] | np.ndarray, correct: Sequence[bool] | np.ndarray, edges_s: Sequence[float]
+) -> list[dict[str, Any]]:
+    """Accuracy of frames grouped by their seconds to the nearest change (:func:`seconds_to_nearest_change`).
+
+    Bins ``[a, b)`` from ``edges_s``, the last ``[edges_s[-1], inf)`` (``to_s`` None). One row per bin:
+    ``from_s``, ``to_s``, ``n_frames``, ``accuracy`` (NaN for an empty bin): where a classifier's errors
+    sit, at the changes or in the steady state.
+
+    Examples
+    --------
+    >>> t = np.arange(8) * 1.0
+    >>> d = seconds_to_nearest_change(t, list("aaaabbbb"))
+    >>> rows = accuracy_by_distance(d, np.array(list("aaaabbbb")) == np.array(list("aaabbbbb")), [0, 2])
+    >>> [(r["from_s"], r["n_frames"], r["accuracy"]) for r in rows]
+    [(0.0, 3, 0.6666666666666666), (2.0, 5, 1.0)]
+    """
+    dist = np.asarray(distance_s, float)
+    right = np.asarray(correct, bool)
+    bounds = [*map(float, edges_s), np.inf]
+    rows = []
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        sel = (dist >= lo) & (dist < hi)
+        rows.append(
+            {
+                "from_s": lo,
+                "to_s": hi if np.isfinite(hi) else None,
+                "n_frames": int(sel.sum()),
+                "accuracy": float(right[sel].mean()) if sel.any() else float("nan"),
+            }
+        )
+    return rows

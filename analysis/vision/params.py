@@ -84,6 +84,9 @@ class VisionParams(Section):
         Causal majority filter over this many frames before switches are detected.
     max_lead_s, max_lag_s
         Window around each actual transition searched for the vision switch.
+    distance_edges_s
+        Bins (left edges, seconds to the nearest change of the manual label) of the accuracy by
+        distance to a transition (:func:`analysis.vision.evaluate.accuracy_by_distance`).
     alpha
         Significance level of the paired t-tests.
     num_threads
@@ -134,6 +137,7 @@ class VisionParams(Section):
     filter_frames: int = Field(default=3, ge=1, le=100)
     max_lead_s: float = Field(default=6.0, gt=0)
     max_lag_s: float = Field(default=3.0, ge=0)
+    distance_edges_s: list[float] = Field(default_factory=lambda: [0.0, 1.0, 2.0, 3.0, 6.0], min_length=1)
     alpha: float = Field(default=0.05, gt=0, lt=0.5)
     num_threads: int = Field(default=2, ge=1, le=256)
     cache_frames: bool = True
@@ -148,6 +152,9 @@ class VisionParams(Section):
             raise ValueError(
                 "backbone resnet18 needs resnet18_weights (a torchvision resnet18 .pth); use auto otherwise"
             )
+        edges = self.distance_edges_s
+        if edges[0] != 0 or any(b <= a for a, b in zip(edges[:-1], edges[1:], strict=True)):
+            raise ValueError(f"distance_edges_s must start at 0 and increase, got {edges}")
         if self.min_epochs > self.max_epochs:
             raise ValueError(f"min_epochs ({self.min_epochs}) exceeds max_epochs ({self.max_epochs})")
         return self

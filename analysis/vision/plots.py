@@ -4,6 +4,7 @@ builds them by name, the notebook saves them under ``figures/ch6``)."""
 from __future__ import annotations
 
 import string
+import textwrap
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -238,7 +239,7 @@ def plot_learning_curves(curves: pd.DataFrame, *, criterion: str = ""):
     ``curves``: :attr:`~analysis.vision.study.ArmResults.curves` (``model``, ``seed``, ``epoch``,
     ``val_balanced_accuracy``); the dot marks each run's best epoch, whose weights were kept.
     """
-    fig, axes = new_figure(1, len(MODELS), aspect=0.3, sharey=True)
+    fig, axes = new_figure(1, len(MODELS), aspect=0.42, sharey=True)
     for ax, model in zip(np.atleast_1d(axes), MODELS, strict=True):
         part = curves[curves["model"] == model]
         for seed, run in part.groupby("seed", sort=True):
@@ -246,10 +247,11 @@ def plot_learning_curves(curves: pd.DataFrame, *, criterion: str = ""):
             (line,) = ax.plot(run["epoch"], y, lw=1, color=COLOURS[model], alpha=0.8, label=f"seed {seed}")
             best = int(np.nanargmax(y))
             ax.plot(run["epoch"].iloc[best], y[best], "o", ms=3, color=line.get_color())
-        ax.set_title(MODEL_TITLES[model], fontsize=8)
+        ax.set_title(MODEL_TITLES[model].replace(" (", "\n("), fontsize=8)
         ax.set_xlabel("epoch")
+        ax.xaxis.get_major_locator().set_params(integer=True)
         ax.grid(alpha=0.3)
     np.atleast_1d(axes)[0].set_ylabel("validation balanced\naccuracy (%)")
     if criterion:
-        fig.suptitle(criterion, fontsize=6.5)
+        fig.suptitle(textwrap.fill(criterion, 110), fontsize=6.5)
     return fig

@@ -9,7 +9,7 @@ Examples
 ...         "n_negative": 1, "n_missed": 1, "n_seeds": 2, "window_s": {"max_lead_s": 6.0, "max_lag_s": 3.0},
 ...         "per_transition": []}
 >>> print(lead_time_lines({"lead_time_s": {"pretrained": lead}})[0])
-transfer learning: 5 of 8 transitions over 2 seeds have a measured lead, mean 1.20 s (SD over seeds 0.10 s); 1 clipped at the window's limit, 1 detected after the transition, 1 missed. The mean of every found lead (clipped and negative ones included) is 0.90 s.
+transfer learning (fine-tuned): 5 of 8 transitions over 2 seeds have a measured lead, mean 1.20 s (SD over seeds 0.10 s); 1 clipped at the window's limit, 1 detected after the transition, 1 missed. The mean of every found lead (clipped and negative ones included) is 0.90 s.
 """
 
 from __future__ import annotations
@@ -176,3 +176,24 @@ def reading_markdown(metrics: Mapping[str, Any], *, alpha: float = 0.05) -> str:
         *statistics_lines(metrics, alpha=alpha),
     ]
     return "\n".join(f"* {x}" for x in lines)
+
+
+def distance_table(metrics: Mapping[str, Any]) -> pd.DataFrame:
+    """Accuracy (%) of the test subject's frames by seconds to the nearest change of the manual label, per arm.
+
+    Examples
+    --------
+    >>> m = {"accuracy_by_distance_to_change": {"pretrained": [
+    ...     {"from_s": 0.0, "to_s": 1.0, "n_frames": 10, "accuracy": 0.5},
+    ...     {"from_s": 1.0, "to_s": None, "n_frames": 90, "accuracy": 1.0}]}}
+    >>> distance_table(m).to_dict("index")
+    {'0-1 s': {'frames': 10, 'transfer learning (fine-tuned) (%)': 50.0}, '>= 1 s': {'frames': 90, 'transfer learning (fine-tuned) (%)': 100.0}}
+    """
+    by_arm = metrics.get("accuracy_by_distance_to_change", {})
+    rows: dict[str, dict[str, Any]] = {}
+    for arm, bins in by_arm.items():
+        for b in bins:
+            key = f">= {b['from_s']:g} s" if b["to_s"] is None else f"{b['from_s']:g}-{b['to_s']:g} s"
+            row = rows.setdefault(key, {"frames": b["n_frames"]})
+            row[f"{ARM_NAMES.get(arm, arm)} (%)"] = 100 * b["accuracy"]
+    return pd.DataFrame.from_dict(rows, orient="index").rename_axis("seconds to the nearest change")

@@ -231,6 +231,15 @@ def test_study_learns_the_colours_and_vision_leads(results):
         assert all(0 <= x < 4.0 + 1e-9 for x in measured)
         assert set(kinds) <= {"measured", "clipped", "negative", "missed"}
     assert len(m["per_seed"]) == 2 * len(MODELS) and m["n_val_frames"] == 60
+    n_test = int((res.frames[ROLE] == "test").sum())
+    for model in MODELS:  # every test frame falls in exactly one bin of seconds to the nearest change
+        bins = m["accuracy_by_distance_to_change"][model]
+        assert [b["from_s"] for b in bins] == res.params.distance_edges_s and bins[-1]["to_s"] is None
+        assert sum(b["n_frames"] for b in bins) == n_test
+        pred = res.predictions[res.predictions[ROLE] == "test"]
+        overall = sum(b["n_frames"] * b["accuracy"] for b in bins if b["n_frames"]) / n_test
+        assert overall == pytest.approx((pred[MANUAL] == pred[f"pred_{model}"]).mean())
+    assert 0 < m["transition_frame_share"]["test"] < 0.5
     pred = res.predictions
     assert set(pred[ROLE]) == {"test", "new_building"} and {"pred_pretrained", "filtered_random_init"} <= set(pred)
     assert m["data_source"] == "synthetic cohort"
@@ -294,3 +303,20 @@ def test_missing_recordings_or_cycle_labels_are_named(mini_cohort, tmp_path):
     no_a1 = mini_cohort["cycles"][mini_cohort["cycles"]["subject"] != "A1"]
     with pytest.raises(ValueError, match="no cycle of trial A1/route/1"):
         build_frame_table(one, no_a1, video_root=mini_cohort["video_root"], **kw)
+
+
+def test_learning_curves_are_written_one_file_per_arm_and_seed_without_wall_times(results, tmp_path):
+    res = results[0]
+    stale = tmp_path / "old__seed0.csv"
+    stale.write_text("x\n")
+    files = res.write_learning_curves(tmp_path)
+    assert not stale.exists()
+    assert sorted(p.name for p in files) == sorted(
+        f"{m}__seed{s}.csv" for m in MODELS for s in sorted(res.per_seed["seed"].unique())
+    )
+    first = {p.name: p.read_bytes() for p in files}
+    table = pd.read_csv(files[0])
+    assert list(table.columns) == ["epoch", "step", "train_loss", "val_accuracy", "val_balanced_accuracy", "lr"]
+    assert table["epoch"].tolist() == list(range(1, len(table) + 1))
+    again = {p.name: p.read_bytes() for p in res.write_learning_curves(tmp_path)}
+    assert again == first
