@@ -408,7 +408,7 @@ vision:
   # Both end-to-end arms (pretrained fine-tuned, random init from scratch): the same frames, epochs, stopping
   # rule, augmentation, batch size and seeds; only the learning rate is the arm's own (chosen on the
   # validation subject: python -m analysis.vision.sweep, docs/reference-runs/vision-lr-sweep/).
-  max_epochs: 30
+  max_epochs: 20               # with 5 seeds the stage stays under 12 min even if no run converged (make bench)
   min_epochs: 10
   stop_when_converged: true    # stop once the validation curve has converged (the convergence count's rule)
   frames_per_epoch: 512        # training frames drawn per epoch (seeded, without replacement)

@@ -114,7 +114,7 @@ class VisionParams(Section):
     resnet18_weights: str | None = None
     image_size: int = Field(default=64, ge=32, le=512)
     batch_size: int = Field(default=128, ge=1, le=4096)
-    max_epochs: int = Field(default=30, ge=1, le=1000)
+    max_epochs: int = Field(default=20, ge=1, le=1000)
     min_epochs: int = Field(default=10, ge=1, le=1000)
     stop_when_converged: bool = True
     frames_per_epoch: int = Field(default=512, ge=2, le=10_000_000)
@@ -132,7 +132,7 @@ class VisionParams(Section):
     head_batch_size: int = Field(default=256, ge=1)
     head_weight_decay: float = Field(default=1e-4, ge=0)
     balance_classes: bool = True
-    n_seeds: int = Field(default=3, ge=1, le=100)
+    n_seeds: int = Field(default=5, ge=1, le=100)
     seed: int = Field(default=0, ge=0)
     filter_frames: int = Field(default=3, ge=1, le=100)
     max_lead_s: float = Field(default=6.0, gt=0)
