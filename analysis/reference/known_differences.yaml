@@ -258,12 +258,14 @@ differences:
       terrain in a short trial (each landing between flights is two changes close together), so a larger share
       of its frames lies in transition windows than a route with few changes; the classifier is trained on
       kinematic cycle labels and switches near the kinematic change, so those frames are the ones it gets wrong.
-      That the share of transition frames, and not the network, sets the gap is a hypothesis.
+      Far from any change the fine-tuned arm is almost always right; that the test route's share of frames near changes,
+      larger than the dissertation's test trial's, sets the gap is a hypothesis (that trial's share is not known).
     evidence: &ch6_acc_evidence
+      - {metric: "ch6:accuracy_by_distance_to_change", shows: "each arm's accuracy by seconds to the nearest terrain change: low at the changes, near perfect far from them"}
+      - {metric: "ch6:transition_frame_share", shows: "the share of the test subject's frames in transition windows"}
       - {metric: "ch6:steady_state_accuracy", shows: "the same arms' accuracy without the transition windows"}
-      - {metric: "ch6:n_transitions", shows: "the number of terrain changes on the test subject's route"}
       - {metric: "ch6:convergence", shows: "every end-to-end run converged by the rule: not an undertrained network"}
-      - {todo: "accuracy per frame against the time to the nearest transition, and the test route's share of transition frames beside the dissertation's test trial", shows: "whether the transition windows carry the whole gap"}
+      - {todo: "the arms on a test route with as few changes as the dissertation's test trial", shows: "whether the share of frames near changes carries the whole gap"}
   - id: ch6.overall_accuracy_random_init_percent
     profiles: [default]
     observed: [81.5, 99.6]
