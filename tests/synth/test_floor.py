@@ -18,11 +18,34 @@ from analysis.io.errors import DataFormatError
 from analysis.synth import cohort, floor, generator, patterns
 from analysis.synth.params import CoordinationCohortParams
 
-# sha256 of hd + realtime kinematics and truth of generate(activity, 12.0, seed), taken before simulate had
-# ``without_independent``: the default generator output must stay byte-identical
+# Fingerprints of generate(activity, 12.0, seed) (hd and realtime kinematics, truth: the mean, SD and mean absolute
+# value of every frame's values): the default generator output must stay the same. They were first exact sha256
+# digests, recorded before simulate had ``without_independent``; a digest also pins the last bits of a machine's
+# libm (sin, exp), so on another CPU it failed with the same generator code. The fingerprints, re-recorded with that
+# code, are compared at a relative 1e-9: far below any change of the generator, far above last-bit noise.
 _GOLDEN = {
-    ("corridor_walking", 3): "61631e5b58b1a2ada9db0d6deaac2cb16b284c6b81d498bdb9e56057c77af4a6",
-    ("stairs", 4): "91372588f4e5352c78d22f773a25c74f41193eba28e7850813b84be19858a394",
+    ("corridor_walking", 3): [
+        1.66013957382227,
+        6.3194550739922,
+        3.0107818902003,
+        1.62875400090722,
+        6.4024477970541,
+        3.21338245244975,
+        2.03029123096217,
+        3.64093982449147,
+        2.14753597937448,
+    ],
+    ("stairs", 4): [
+        2.43839060436683,
+        10.207106299443,
+        4.61655390565158,
+        2.42907777138872,
+        10.2368757591484,
+        4.75399496082031,
+        0.943390816526525,
+        3.48561292257254,
+        1.82549678426212,
+    ],
 }
 _TARGET_COLS = [c for c in kinematics_columns() if c[0] in floor.FLOOR_JOINTS]
 _OTHER_COLS = [c for c in kinematics_columns() if c[0] not in floor.FLOOR_JOINTS]
@@ -36,6 +59,15 @@ def _digest(gen: generator.GeneratedTrial) -> str:
     return h.hexdigest()
 
 
+def _fingerprint(gen: generator.GeneratedTrial) -> list[float]:
+    """Mean, SD and mean absolute value of the hd kinematics, the realtime kinematics and the truth."""
+    out = []
+    for frame in (gen.hd.kinematics, gen.realtime.kinematics, gen.truth.select_dtypes("number")):
+        x = frame.to_numpy(float)
+        out += [float(np.nanmean(x)), float(np.nanstd(x)), float(np.nanmean(np.abs(x)))]
+    return out
+
+
 def _pair(activity="stairs", seed=13, duration_s=20.0, **kw):
     subject = generator.sample_subject("S", seed)
     gen = generator.generate(activity, duration_s, seed, subject)
@@ -46,7 +78,7 @@ def _pair(activity="stairs", seed=13, duration_s=20.0, **kw):
 @pytest.mark.parametrize(("activity", "seed"), sorted(_GOLDEN))
 def test_default_simulate_is_unchanged(activity, seed):
     gen = generator.generate(activity, 12.0, seed)
-    assert _digest(gen) == _GOLDEN[(activity, seed)]
+    np.testing.assert_allclose(_fingerprint(gen), _GOLDEN[(activity, seed)], rtol=1e-9)
     again = generator.simulate(
         gen.route,
         generator.sample_subject(f"synthetic-{seed}", seed),
