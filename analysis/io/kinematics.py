@@ -34,6 +34,11 @@ __all__ = ["euler_matrices", "zxy_angles"]
 # ---------------------------------------------------------------------------
 # rotation helpers (stacks of 3x3 matrices; scipy is the reference in the tests)
 # ---------------------------------------------------------------------------
+#: Decimals (of a degree) the canonical joint angles are rounded to: 1e-9 deg, far below any motion capture's
+#: precision, far above the last-bit differences of numpy's alignment-dependent SIMD loops.
+ANGLE_DECIMALS = 9
+
+
 def _elementary(axis: str, deg: np.ndarray) -> np.ndarray:
     """``(n, 3, 3)`` rotations by ``deg`` about the X, Y or Z axis."""
     r = np.radians(np.asarray(deg, dtype=float))
@@ -228,6 +233,10 @@ def _kinematics_frame(chain: _Chain, skeleton: SkeletonMap, frame_time_s: float)
     index = pd.Index(np.arange(chain.n_frames) * frame_time_s, name=TIME_INDEX)
     columns = pd.MultiIndex.from_arrays([[c[0] for c in order], [c[1] for c in order]], names=list(COLUMN_LEVELS))
     data = np.column_stack([cols[c] for c in order]) if order else np.zeros((chain.n_frames, 0))
+    # numpy's SIMD loops (matmul, trigonometry) round the elements they peel for memory alignment differently,
+    # so the same file read twice can differ in the last bit (seen: 1e-16 deg); rounding far below any mocap
+    # precision makes the angles, and everything computed from them, the same on every run
+    data = np.round(data, ANGLE_DECIMALS) + 0.0  # + 0.0: no negative zeros
     return pd.DataFrame(data, index=index, columns=columns), skipped
 
 
