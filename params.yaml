@@ -411,7 +411,8 @@ vision:
   max_epochs: 20               # with 5 seeds the stage stays under 12 min even if no run converged (make bench)
   min_epochs: 10
   stop_when_converged: true    # stop once the validation curve has converged (the convergence count's rule)
-  frames_per_epoch: 512        # training frames drawn per epoch (seeded, without replacement)
+  frames_per_epoch: 512        # training frames drawn per epoch (seeded, without replacement); 1024 buys the scratch
+                               # arm a little validation accuracy at twice the time (vision-lr-sweep/epoch_frames.csv)
   train_batch_size: 32
   pretrained_learning_rate: 0.001   # the sweep's choice (docs/reference-runs/vision-lr-sweep/sweep.json)
   scratch_learning_rate: 0.003      # the sweep's choice

@@ -19,7 +19,10 @@ run's validation curve) and ``sweep.json`` (the grid, the parameters it ran
 with, the chosen rates); ``params.yaml``'s ``pretrained_learning_rate`` and
 ``scratch_learning_rate`` cite that file. With ``--sizes`` it then trains
 both arms, at the chosen rates, at each image size (:func:`resolution_study`,
-``resolution.csv``): the evidence behind the CPU profiles' ``image_size``.
+``resolution.csv``): the evidence behind the CPU profiles' ``image_size``;
+with ``--epoch-frames`` at several numbers of training frames per epoch
+(``epoch_frames.csv``): the evidence behind ``frames_per_epoch``. ``--no-sweep``
+runs only the studies, at ``params.yaml``'s learning rates.
 
 Examples
 --------
@@ -49,7 +52,16 @@ from .arms import END_TO_END, ArmData, train_arm
 if TYPE_CHECKING:
     from .params import VisionParams
 
-__all__ = ["DEFAULT_GRID", "DEFAULT_SIZES", "choose_rates", "learning_rate_sweep", "main", "resolution_study"]
+__all__ = [
+    "DEFAULT_EPOCH_FRAMES",
+    "DEFAULT_GRID",
+    "DEFAULT_SIZES",
+    "choose_rates",
+    "learning_rate_sweep",
+    "main",
+    "resolution_study",
+    "setting_study",
+]
 
 #: The grid of the committed sweep (AdamW rates, half-decade steps).
 DEFAULT_GRID: dict[str, tuple[float, ...]] = {
@@ -58,6 +70,8 @@ DEFAULT_GRID: dict[str, tuple[float, ...]] = {
 }
 #: Image sizes of the resolution study (``--sizes``).
 DEFAULT_SIZES: tuple[int, ...] = (48, 64, 96)
+#: Training frames per epoch of the sample-size study (``--epoch-frames``).
+DEFAULT_EPOCH_FRAMES: tuple[int, ...] = (256, 512, 1024)
 
 
 def learning_rate_sweep(
@@ -99,27 +113,30 @@ def learning_rate_sweep(
     return pd.DataFrame(rows), pd.DataFrame(curves)
 
 
-def resolution_study(
+def setting_study(
     frames: pd.DataFrame,
     folders: dict[str, Path],
     p: VisionParams,
     arch: str,
-    sizes: Sequence[int] = DEFAULT_SIZES,
+    setting: str,
+    values: Sequence[int | float],
     *,
     cache_dir: str | os.PathLike | None = None,
     progress: bool = False,
 ) -> pd.DataFrame:
-    """Both end-to-end arms at each image size (their parameters' learning rates, seed ``p.seed``).
+    """Both end-to-end arms with one training setting of ``p`` set to each of ``values`` (seed ``p.seed``).
 
-    One row per size and arm: ``best_val_balanced_accuracy``, ``best_epoch``, ``epochs_trained``,
-    ``converged`` and ``train_s`` (wall seconds of the training, on this machine). The validation
-    subject only, as in :func:`learning_rate_sweep`: what a larger input buys against what it costs.
+    One row per value and arm: the value (column ``setting``), ``best_val_balanced_accuracy``, ``best_epoch``,
+    ``epochs_trained``, ``converged`` and ``train_s`` (wall seconds of the training, on this machine). The
+    validation subject only, as in :func:`learning_rate_sweep`: what a setting buys against what it costs.
     """
     from .study import arm_data
 
+    if setting not in type(p).model_fields:
+        raise ValueError(f"vision has no setting {setting!r}")
     rows = []
-    for size in sizes:
-        ps = p.model_copy(update={"image_size": int(size)})
+    for value in values:
+        ps = p.model_copy(update={setting: value})
         data, _ = arm_data(frames, folders, ps, cache_dir=cache_dir, progress=progress)
         data = dataclasses.replace(data, eval_rows=data.eval_rows[:0])
         for arm in END_TO_END:
@@ -127,7 +144,7 @@ def resolution_study(
             fit = train_arm(arm, data, ps, seed=ps.seed, arch=arch, progress=progress)
             rows.append(
                 {
-                    "image_size": int(size),
+                    setting: value,
                     "arm": arm,
                     "best_val_balanced_accuracy": max(c["val_balanced_accuracy"] for c in fit.curve),
                     "best_epoch": int(fit.best_epoch),
@@ -137,6 +154,18 @@ def resolution_study(
                 }
             )
     return pd.DataFrame(rows)
+
+
+def resolution_study(
+    frames: pd.DataFrame,
+    folders: dict[str, Path],
+    p: VisionParams,
+    arch: str,
+    sizes: Sequence[int] = DEFAULT_SIZES,
+    **kw,
+) -> pd.DataFrame:
+    """:func:`setting_study` of ``image_size``: what a larger input buys against what it costs."""
+    return setting_study(frames, folders, p, arch, "image_size", [int(s) for s in sizes], **kw)
 
 
 def choose_rates(table: pd.DataFrame) -> dict[str, float]:
@@ -167,6 +196,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=None,
         help=f"also run the resolution study at these sizes {DEFAULT_SIZES}",
     )
+    parser.add_argument(
+        "--epoch-frames",
+        type=int,
+        nargs="*",
+        default=None,
+        help=f"also run the sample-size study at these frames per epoch {DEFAULT_EPOCH_FRAMES}",
+    )
+    parser.add_argument(
+        "--no-sweep", action="store_true", help="skip the rate sweep: the studies use params.yaml's learning rates"
+    )
     args = parser.parse_args(argv)
     profile = args.profile or project_params.load_raw().get("profile", "default")
     P = project_params.validate_section("vision", None, profile=profile)
@@ -174,46 +213,45 @@ def main(argv: Sequence[str] | None = None) -> int:
     torch.set_flush_denormal(True)
     torch.use_deterministic_algorithms(True, warn_only=True)
     frames, folders, data_source = load_frame_table(P, progress=args.progress)
-    data, classes = arm_data(
-        frames, folders, P, cache_dir=paths.PROCESSED_DIR / "vision_frames", progress=args.progress
-    )
-    table, curves = learning_rate_sweep(
-        data, P, resolve_architecture(P.backbone, P.resnet18_weights), progress=args.progress
-    )
-    chosen = choose_rates(table)
+    arch = resolve_architecture(P.backbone, P.resnet18_weights)
+    cache = paths.PROCESSED_DIR / "vision_frames"
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out / "sweep.csv", table.to_csv(index=False, float_format="%.6g", lineterminator="\n"))
-    write_text_atomic(out / "curves.csv", curves.to_csv(index=False, float_format="%.6g", lineterminator="\n"))
-    write_json_atomic(
-        out / "sweep.json",
-        {
-            "profile": profile,
-            "data_source": data_source,
-            "classes": classes,
-            "grid": {k: list(v) for k, v in DEFAULT_GRID.items()},
-            "chosen": chosen,
-            "scored_on": "validation subject's steady-state frames (best validation balanced accuracy)",
-            "parameters": P.model_dump(mode="json"),
-        },
+    chosen = {"pretrained": P.pretrained_learning_rate, "random_init": P.scratch_learning_rate}
+    if not args.no_sweep:
+        data, classes = arm_data(frames, folders, P, cache_dir=cache, progress=args.progress)
+        table, curves = learning_rate_sweep(data, P, arch, progress=args.progress)
+        chosen = choose_rates(table)
+        write_text_atomic(out / "sweep.csv", table.to_csv(index=False, float_format="%.6g", lineterminator="\n"))
+        write_text_atomic(out / "curves.csv", curves.to_csv(index=False, float_format="%.6g", lineterminator="\n"))
+        write_json_atomic(
+            out / "sweep.json",
+            {
+                "profile": profile,
+                "data_source": data_source,
+                "classes": classes,
+                "grid": {k: list(v) for k, v in DEFAULT_GRID.items()},
+                "chosen": chosen,
+                "scored_on": "validation subject's steady-state frames (best validation balanced accuracy)",
+                "parameters": P.model_dump(mode="json"),
+            },
+        )
+        print(table.to_string(index=False))
+        print("chosen:", json.dumps(chosen))
+    chosen_p = P.model_copy(
+        update={"pretrained_learning_rate": chosen["pretrained"], "scratch_learning_rate": chosen["random_init"]}
     )
-    print(table.to_string(index=False))
-    print("chosen:", json.dumps(chosen))
-    if args.sizes is not None:
-        arch = resolve_architecture(P.backbone, P.resnet18_weights)
-        chosen_p = P.model_copy(
-            update={"pretrained_learning_rate": chosen["pretrained"], "scratch_learning_rate": chosen["random_init"]}
+    studies = (
+        ("resolution.csv", "image_size", args.sizes, DEFAULT_SIZES),
+        ("epoch_frames.csv", "frames_per_epoch", args.epoch_frames, DEFAULT_EPOCH_FRAMES),
+    )
+    for name, setting, given, default in studies:
+        if given is None:
+            continue
+        res = setting_study(
+            frames, folders, chosen_p, arch, setting, given or default, cache_dir=cache, progress=args.progress
         )
-        res = resolution_study(
-            frames,
-            folders,
-            chosen_p,
-            arch,
-            args.sizes or DEFAULT_SIZES,
-            cache_dir=paths.PROCESSED_DIR / "vision_frames",
-            progress=args.progress,
-        )
-        write_text_atomic(out / "resolution.csv", res.to_csv(index=False, float_format="%.6g", lineterminator="\n"))
+        write_text_atomic(out / name, res.to_csv(index=False, float_format="%.6g", lineterminator="\n"))
         print(res.to_string(index=False))
     return 0
 

@@ -320,3 +320,15 @@ def test_learning_curves_are_written_one_file_per_arm_and_seed_without_wall_time
     assert table["epoch"].tolist() == list(range(1, len(table) + 1))
     again = {p.name: p.read_bytes() for p in res.write_learning_curves(tmp_path)}
     assert again == first
+
+
+def test_a_setting_study_varies_one_setting_for_both_end_to_end_arms(frame_table):
+    from analysis.vision import sweep
+
+    frames, folders = frame_table
+    p = _params(max_epochs=2, min_epochs=1)
+    table = sweep.setting_study(frames, folders, p, "efficientnet_lite0", "frames_per_epoch", [32, 64])
+    assert list(table["frames_per_epoch"]) == [32, 32, 64, 64] and list(table["arm"]) == [*END_TO_END] * 2
+    assert table["epochs_trained"].between(1, 2).all() and (table["train_s"] >= 0).all()
+    with pytest.raises(ValueError, match="no setting 'frame_rate'"):
+        sweep.setting_study(frames, folders, p, "efficientnet_lite0", "frame_rate", [1])
