@@ -199,7 +199,6 @@ def train_arm(
     arch: str,
     features: tuple[np.ndarray, str] | None = None,
     learning_rate: float | None = None,
-    max_epochs: int | None = None,
     progress: bool = False,
     device: str | torch.device | None = None,
 ) -> ArmFit:
@@ -209,8 +208,8 @@ def train_arm(
     ----------
     features
         The frozen features and their weights (:func:`frozen_features`); required for ``frozen_features``.
-    learning_rate, max_epochs
-        Override the parameters' learning rate of the arm and ``max_epochs`` (the sweep does).
+    learning_rate
+        Override the parameters' learning rate of the arm (the sweep does).
     """
     if arm == "frozen_features":
         if features is None:
@@ -234,8 +233,8 @@ def train_arm(
         n_classes=data.n_classes,
         learning_rate=lr,
         seed=seed,
-        max_epochs=p.max_epochs if max_epochs is None else max_epochs,
-        min_epochs=min(p.min_epochs, p.max_epochs if max_epochs is None else max_epochs),
+        max_epochs=p.max_epochs,
+        min_epochs=p.min_epochs,
         frames_per_epoch=p.frames_per_epoch,
         batch_size=p.train_batch_size,
         weight_decay=p.weight_decay,

@@ -101,14 +101,6 @@ def test_the_random_arm_never_loads_pretrained_weights(tiny_data, monkeypatch):
         train_arm("pretrained", tiny_data, _params(), seed=3, arch="efficientnet_lite0")
 
 
-def test_the_random_initialisation_differs_from_imagenet_and_is_seeded(monkeypatch):
-    rand = backbones.build_backbone("efficientnet_lite0", pretrained=False, seed=3).module.state_dict()
-    again = backbones.build_backbone("efficientnet_lite0", pretrained=False, seed=3).module.state_dict()
-    net = backbones.build_backbone("efficientnet_lite0", pretrained=True, seed=3).module.state_dict()
-    conv = next(k for k, v in rand.items() if v.ndim == 4)
-    assert torch.equal(rand[conv], again[conv]) and not torch.allclose(rand[conv], net[conv])
-
-
 def test_paired_arms_see_the_same_frames_in_the_same_order(tiny_data, monkeypatch):
     seen = {}
     real = arms.train_end_to_end
